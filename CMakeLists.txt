@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(TrackStation VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(TsOptions)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(muparser REQUIRED)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets PrintSupport)
+find_package(QCustomPlotQt6 REQUIRED)
+
+add_subdirectory(core)      # plain C++: no Qt, no clock
+add_subdirectory(formats)   # file formats (Qt Core): trajectory JSON, robot profile, CSV
+add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot)
+add_subdirectory(app)       # the trackstation executable
+
+if(TS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(TS_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

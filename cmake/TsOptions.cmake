@@ -1,0 +1,23 @@
+# One place for TrackStation's build options and warning flags.
+option(TS_BUILD_TESTS "Build the GoogleTest suites (registered with ctest)" ON)
+option(TS_BUILD_BENCHMARKS "Build the Google Benchmark executables (not run by ctest)" ON)
+option(TS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
+
+find_program(TS_CCACHE ccache)
+if(TS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${TS_CCACHE}")
+endif()
+
+if(TS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ts_set_warnings(target): the project's warning flags on one target.
+function(ts_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  if(TS_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()

@@ -1,0 +1,11 @@
+# ts_formats: trajectory JSON, robot profile JSON, the sampled CSV table. Qt Core only.
+add_library(ts_formats STATIC
+  src/json_reader.cpp
+  src/trajectory_file.cpp
+  src/profile_file.cpp
+  src/table_csv.cpp
+)
+add_library(ts::formats ALIAS ts_formats)
+target_include_directories(ts_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ts_formats PUBLIC ts::core PRIVATE Qt6::Core)
+ts_set_warnings(ts_formats)

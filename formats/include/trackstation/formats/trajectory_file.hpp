@@ -1,0 +1,40 @@
+#pragma once
+// The trajectory file (JSON, versioned; docs/file-formats.md) and the sampled CSV form.
+// Loading is all-or-nothing: a result, or a FormatError naming file, JSON path and reason.
+
+#include <optional>
+#include <string>
+
+#include "trackstation/core/trajectory.hpp"
+#include "trackstation/formats/errors.hpp"
+
+namespace ts::formats {
+
+inline constexpr const char* kTrajectoryFormat = "trackstation.trajectory";
+inline constexpr int kTrajectoryVersion = 1;
+
+struct TrajectoryFile {
+  std::string path;            // where it was read from
+  std::string name;
+  std::string description;
+  double sample_time_s{0.1};
+  core::Trajectory trajectory; // sampled at sample_time_s (or the override given to the loader)
+};
+
+/// Reads and samples a trajectory file. sample_time_override_s replaces the file's
+/// sample_time_s when given (and > 0). Throws FormatError.
+TrajectoryFile load_trajectory_file(const std::string& path, std::optional<double> sample_time_override_s = {});
+
+/// Same, from JSON text (path is used in messages and to resolve a table's relative "file").
+TrajectoryFile parse_trajectory_json(const std::string& json_text, const std::string& path,
+                                     std::optional<double> sample_time_override_s = {});
+
+/// Reads the sampled CSV form: header "t,x,y" with optional "dx,dy,ddx,ddy" (all four or none),
+/// '#' comment lines and blank lines ignored. Throws FormatError naming the line.
+core::TableCurve load_table_csv(const std::string& path);
+core::TableCurve parse_table_csv(const std::string& csv_text, const std::string& path);
+
+/// A trajectory straight from a CSV table (the --reference option): forward driving, start at t=0.
+core::Trajectory trajectory_from_table_csv(const std::string& path, double sample_time_s);
+
+}  // namespace ts::formats

@@ -1,0 +1,13 @@
+add_executable(ts_core_tests
+  kinematics_test.cpp
+  trajectory_test.cpp
+  controller_test.cpp
+  gain_design_test.cpp
+  plant_test.cpp
+  closed_loop_test.cpp
+  feasibility_test.cpp
+  metrics_test.cpp
+)
+target_link_libraries(ts_core_tests PRIVATE ts::core GTest::gtest_main)
+ts_set_warnings(ts_core_tests)
+gtest_discover_tests(ts_core_tests DISCOVERY_TIMEOUT 60)
