@@ -23,10 +23,12 @@ struct MotorDriverParams {
   double kd_v_s_per_rad{0.0};
   double inner_rate_hz{1000.0};
   double supply_v{24.0};                  // voltage saturation (the paper's 24 V battery bank)
-  /// Geared DC motor, first order at the wheel: tau dw/dt = -w + gain * u. With the PI above
-  /// these give an overdamped closed loop with about 0.1 s rise time (10-90%).
-  double motor_gain_radps_per_v{1.0};
-  double motor_time_constant_s{0.27};
+  /// Geared DC motor, first order at the wheel: tau dw/dt = -w + gain * u. Closed loop with the PI:
+  ///   T(s) = gain (Kp s + Ki) / (tau s^2 + (1 + gain Kp) s + gain Ki).
+  /// With tau = Kp / Ki = 0.5 s the motor pole cancels the PI zero at s = -Ki / Kp, leaving
+  /// T(s) = 1 / (s / p + 1), p = gain Kp / tau = 22 rad/s: overdamped, rise time 2.197 / p = 0.1 s.
+  double motor_gain_radps_per_v{2.2};
+  double motor_time_constant_s{0.5};
   double gear_ratio{30.0};                // motor turns per wheel turn (encoder is on the motor shaft)
   /// The driver's speed estimate: encoder count difference per inner period, low-pass filtered.
   double speed_filter_time_constant_s{0.004};
