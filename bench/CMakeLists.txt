@@ -1,0 +1,5 @@
+# Benchmarks: their own targets, not run by ctest. See docs/performance.md for the commands.
+add_executable(ts_core_bench core_bench.cpp)
+target_link_libraries(ts_core_bench PRIVATE ts::core benchmark::benchmark)
+target_include_directories(ts_core_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/core)
+ts_set_warnings(ts_core_bench)
