@@ -1,0 +1,10 @@
+# trackstation: the command-line (and later GUI) executable. Thin: parsing, wiring, output.
+add_executable(trackstation
+  src/main.cpp
+  src/cli_common.cpp
+  src/simulate_command.cpp
+  src/check_command.cpp
+)
+target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui Qt6::Widgets)
+target_compile_definitions(trackstation PRIVATE TS_VERSION="${PROJECT_VERSION}")
+ts_set_warnings(trackstation)

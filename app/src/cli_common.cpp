@@ -1,0 +1,306 @@
+#include "cli_common.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <cmath>
+#include <limits>
+#include <system_error>
+
+#include <QCoreApplication>
+#include <QDir>
+#include <QFileInfo>
+#include <QSaveFile>
+
+namespace ts::app {
+namespace {
+
+std::string quote(const QString& text) { return "'" + text.toStdString() + "'"; }
+
+/// A finite double from the whole of `text` (no locale, no trailing junk).
+std::optional<double> to_double(const QString& text) {
+  const std::string s = text.trimmed().toStdString();
+  if (s.empty()) return std::nullopt;
+  double value = 0;
+  const char* begin = s.data();
+  if (*begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, s.data() + s.size(), value);
+  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+/// Exactly `count` comma-separated finite numbers, or nullopt.
+std::optional<std::vector<double>> number_list(const QString& text, int count) {
+  const QStringList parts = text.split(',');
+  if (parts.size() != count) return std::nullopt;
+  std::vector<double> out;
+  for (const QString& p : parts) {
+    const auto v = to_double(p);
+    if (!v) return std::nullopt;
+    out.push_back(*v);
+  }
+  return out;
+}
+
+}  // namespace
+
+core::GainMode parse_gains(const QString& option, const QString& text) {
+  const std::string expected = "--" + option.toStdString() + ": expected fixed:K1,K2,K3 or scheduled:ZETA,G, got ";
+  if (text.startsWith("fixed:")) {
+    const auto v = number_list(text.mid(6), 3);
+    if (!v) throw CliError(expected + quote(text));
+    return core::FixedGains{(*v)[0], (*v)[1], (*v)[2]};
+  }
+  if (text.startsWith("scheduled:")) {
+    const auto v = number_list(text.mid(10), 2);
+    if (!v) throw CliError(expected + quote(text));
+    if (!((*v)[0] > 0.0) || !((*v)[1] > 0.0)) {
+      throw CliError("--" + option.toStdString() + ": ZETA and G must be > 0, got " + quote(text));
+    }
+    return core::ScheduledGains{(*v)[0], (*v)[1]};
+  }
+  throw CliError(expected + quote(text));
+}
+
+core::Pose parse_pose(const QString& option, const QString& text) {
+  const auto v = number_list(text, 3);
+  if (!v) throw CliError("--" + option.toStdString() + ": expected X,Y,THETA (metres, radians), got " + quote(text));
+  return {(*v)[0], (*v)[1], (*v)[2]};
+}
+
+double parse_positive(const QString& option, const QString& text) {
+  const auto v = to_double(text);
+  if (!v || !(*v > 0.0)) {
+    throw CliError("--" + option.toStdString() + ": expected a number > 0, got " + quote(text));
+  }
+  return *v;
+}
+
+std::uint64_t parse_seed(const QString& option, const QString& text) {
+  const std::string s = text.trimmed().toStdString();
+  std::uint64_t value = 0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
+    throw CliError("--" + option.toStdString() + ": expected a non-negative integer, got " + quote(text));
+  }
+  return value;
+}
+
+QString parse_choice(const QString& option, const QString& text, const QStringList& choices) {
+  if (choices.contains(text)) return text;
+  throw CliError("--" + option.toStdString() + ": expected " + choices.join('|').toStdString() + ", got " +
+                 quote(text));
+}
+
+void parse_or_throw(QCommandLineParser& parser, const QStringList& arguments) {
+  parser.setOptionsAfterPositionalArgumentsMode(QCommandLineParser::ParseAsOptions);
+  parser.setSingleDashWordOptionMode(QCommandLineParser::ParseAsLongOptions);
+  if (!parser.parse(arguments)) throw CliError(parser.errorText().toStdString());
+}
+
+QString help_text(const QCommandLineParser& parser, const QString& command) {
+  QString text = parser.helpText();
+  const QStringList args = QCoreApplication::arguments();
+  const QString argv0 = args.isEmpty() ? QString() : args.first();
+  const QString usage = QStringLiteral("Usage: ");
+  if (text.startsWith(usage + argv0)) {
+    text = usage + QStringLiteral("trackstation ") + command + text.mid(usage.size() + argv0.size());
+  }
+  return text;
+}
+
+std::string describe_gains(const core::GainMode& mode) {
+  if (const auto* f = std::get_if<core::FixedGains>(&mode)) {
+    return "fixed gains k1=" + format_shortest(f->k1) + " k2=" + format_shortest(f->k2) +
+           " k3=" + format_shortest(f->k3);
+  }
+  const auto& s = std::get<core::ScheduledGains>(mode);
+  return "scheduled gains zeta=" + format_shortest(s.zeta) + " g=" + format_shortest(s.g);
+}
+
+std::string gains_kind(const core::GainMode& mode) {
+  return std::holds_alternative<core::FixedGains>(mode) ? "fixed gains" : "scheduled gains";
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::string format_g17(double value) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, 17);
+  return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string format_shortest(double value) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string format_human(double value, int digits) {
+  if (value == 0.0) return "0";  // also -0
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::general, digits);
+  return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string json_escape(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+void JsonWriter::newline() {
+  out_ += '\n';
+  out_.append(2 * counts_.size(), ' ');
+}
+
+void JsonWriter::before_value() {
+  if (after_key_) {
+    after_key_ = false;
+    return;
+  }
+  if (!counts_.empty()) {
+    if (counts_.back() > 0) out_ += ',';
+    ++counts_.back();
+    newline();
+  }
+}
+
+JsonWriter& JsonWriter::begin_object() {
+  before_value();
+  out_ += '{';
+  counts_.push_back(0);
+  return *this;
+}
+
+JsonWriter& JsonWriter::end_object() {
+  const int n = counts_.back();
+  counts_.pop_back();
+  if (n > 0) newline();
+  out_ += '}';
+  return *this;
+}
+
+JsonWriter& JsonWriter::begin_array() {
+  before_value();
+  out_ += '[';
+  counts_.push_back(0);
+  return *this;
+}
+
+JsonWriter& JsonWriter::end_array() {
+  const int n = counts_.back();
+  counts_.pop_back();
+  if (n > 0) newline();
+  out_ += ']';
+  return *this;
+}
+
+JsonWriter& JsonWriter::key(std::string_view name) {
+  before_value();
+  out_ += json_escape(name);
+  out_ += ": ";
+  after_key_ = true;
+  return *this;
+}
+
+JsonWriter& JsonWriter::value(double number) {
+  before_value();
+  out_ += std::isfinite(number) ? format_shortest(number) : std::string("null");
+  return *this;
+}
+
+JsonWriter& JsonWriter::value(std::int64_t number) {
+  before_value();
+  out_ += std::to_string(number);
+  return *this;
+}
+
+JsonWriter& JsonWriter::value(std::uint64_t number) {
+  before_value();
+  out_ += std::to_string(number);
+  return *this;
+}
+
+JsonWriter& JsonWriter::value(std::string_view text) {
+  before_value();
+  out_ += json_escape(text);
+  return *this;
+}
+
+JsonWriter& JsonWriter::value(bool flag) {
+  before_value();
+  out_ += flag ? "true" : "false";
+  return *this;
+}
+
+JsonWriter& JsonWriter::null() {
+  before_value();
+  out_ += "null";
+  return *this;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void check_output_file(const QString& option, const QString& path) {
+  const QFileInfo info(path);
+  if (path.isEmpty()) throw CliError("--" + option.toStdString() + ": empty path");
+  if (info.isDir()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is a directory");
+  const QFileInfo parent(info.absolutePath());
+  if (!parent.isDir()) {
+    throw CliError("--" + option.toStdString() + ": " + path.toStdString() + ": directory " +
+                   parent.filePath().toStdString() + " does not exist");
+  }
+  if (!parent.isWritable()) {
+    throw CliError("--" + option.toStdString() + ": " + path.toStdString() + ": directory " +
+                   parent.filePath().toStdString() + " is not writable");
+  }
+}
+
+void check_output_dir(const QString& option, const QString& path) {
+  if (path.isEmpty()) throw CliError("--" + option.toStdString() + ": empty path");
+  QFileInfo info(QFileInfo(path).absoluteFilePath());
+  if (info.exists()) {
+    if (!info.isDir()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not a directory");
+    if (!info.isWritable()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not writable");
+    return;
+  }
+  // The nearest existing ancestor decides whether the directory can be created.
+  QString ancestor = info.absolutePath();
+  while (!QFileInfo::exists(ancestor)) {
+    const QString up = QFileInfo(ancestor).absolutePath();
+    if (up == ancestor) break;
+    ancestor = up;
+  }
+  const QFileInfo a(ancestor);
+  if (!a.isDir() || !a.isWritable()) {
+    throw CliError("--" + option.toStdString() + ": cannot create " + path.toStdString() + ": " +
+                   ancestor.toStdString() + (a.isDir() ? " is not writable" : " is not a directory"));
+  }
+}
+
+void write_file_atomically(const QString& path, const QByteArray& bytes) {
+  QSaveFile file(path);
+  if (!file.open(QIODevice::WriteOnly) || file.write(bytes) != bytes.size() || !file.commit()) {
+    throw CliError(path.toStdString() + ": cannot write: " + file.errorString().toStdString());
+  }
+}
+
+QString file_stem(const QString& path) { return QFileInfo(path).completeBaseName(); }
+
+}  // namespace ts::app

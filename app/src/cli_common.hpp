@@ -1,0 +1,122 @@
+#pragma once
+// Shared pieces of the trackstation subcommands: option values (gains, poses, numbers), the
+// error that ends a command with exit code 2, locale-free number formatting, a small ordered
+// JSON writer, and all-or-nothing output files.
+//
+// Thread: the main thread (the commands run there, before any event loop).
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <QByteArray>
+#include <QCommandLineParser>
+#include <QString>
+#include <QStringList>
+
+#include "trackstation/core/controller.hpp"
+#include "trackstation/core/robot_profile.hpp"
+#include "trackstation/core/trajectory.hpp"
+
+namespace ts::app {
+
+/// Exit codes shared by every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInfeasible = 1;  // `check`: the trajectory does not fit the robot
+inline constexpr int kExitUsage = 2;       // bad options, unreadable or invalid files, unwritable outputs
+inline constexpr int kExitInternal = 3;    // a bug: an unexpected exception
+
+/// A problem with the command line or a file: one line, exit code 2. what() has no prefix;
+/// main adds "trackstation <command>: ".
+class CliError : public std::runtime_error {
+ public:
+  explicit CliError(const std::string& message) : std::runtime_error(message) {}
+};
+
+// ---------------------------------------------------------------------------------------------
+// Parsing option values. Each throws CliError naming the option and the text it got.
+
+/// "fixed:K1,K2,K3" or "scheduled:ZETA,G" (Eqs. 21-22).
+core::GainMode parse_gains(const QString& option, const QString& text);
+/// "X,Y,THETA" in metres and radians.
+core::Pose parse_pose(const QString& option, const QString& text);
+/// A finite number > 0.
+double parse_positive(const QString& option, const QString& text);
+std::uint64_t parse_seed(const QString& option, const QString& text);
+/// One of `choices` (exact, lower case).
+QString parse_choice(const QString& option, const QString& text, const QStringList& choices);
+
+/// Parses `arguments` (arguments[0] is the command name) without exiting the process.
+/// Throws CliError for unknown options and missing values.
+void parse_or_throw(QCommandLineParser& parser, const QStringList& arguments);
+
+/// The parser's help text with the usage line naming "trackstation <command>".
+QString help_text(const QCommandLineParser& parser, const QString& command);
+
+/// The default gains (Table 1): fixed k1 = 0.8, k2 = 3.0, k3 = 0.8.
+inline constexpr const char* kDefaultGains = "fixed:0.8,3.0,0.8";
+
+/// "fixed gains k1=0.8 k2=3 k3=0.8" / "scheduled gains zeta=0.2 g=30".
+std::string describe_gains(const core::GainMode& mode);
+/// "fixed gains" / "scheduled gains".
+std::string gains_kind(const core::GainMode& mode);
+
+// ---------------------------------------------------------------------------------------------
+// Numbers, locale independent.
+
+/// printf("%.17g"): reads back to the same double.
+std::string format_g17(double value);
+/// The shortest text that reads back to the same double ("0.1", "80", "1e-05").
+std::string format_shortest(double value);
+/// For humans: `digits` significant digits ("0.0123").
+std::string format_human(double value, int digits = 4);
+
+/// A JSON document written in the order it is given, two-space indented, numbers in their
+/// shortest round-trip form, non-finite numbers as null. Same calls => same bytes.
+class JsonWriter {
+ public:
+  JsonWriter& begin_object();
+  JsonWriter& end_object();
+  JsonWriter& begin_array();
+  JsonWriter& end_array();
+  JsonWriter& key(std::string_view name);
+  JsonWriter& value(double number);
+  JsonWriter& value(std::int64_t number);
+  JsonWriter& value(std::uint64_t number);
+  JsonWriter& value(int number) { return value(static_cast<std::int64_t>(number)); }
+  JsonWriter& value(std::string_view text);
+  JsonWriter& value(const char* text) { return value(std::string_view(text)); }
+  JsonWriter& value(bool flag);
+  JsonWriter& null();
+  JsonWriter& optional(const std::optional<double>& number) { return number ? value(*number) : null(); }
+  /// The document, ending with a newline.
+  std::string str() const { return out_ + "\n"; }
+
+ private:
+  void before_value();
+  void newline();
+  std::string out_;
+  std::vector<int> counts_;  // values written so far in each open container
+  bool after_key_{false};
+};
+
+std::string json_escape(std::string_view text);
+
+// ---------------------------------------------------------------------------------------------
+// Outputs: validated before any work, written at the end through QSaveFile.
+
+/// An output file's parent directory must exist and the path must not be a directory.
+void check_output_file(const QString& option, const QString& path);
+/// An output directory must be a directory if it exists, else creatable (its nearest existing
+/// ancestor is a writable directory).
+void check_output_dir(const QString& option, const QString& path);
+/// Writes the whole file or nothing (QSaveFile). Throws CliError naming the file.
+void write_file_atomically(const QString& path, const QByteArray& bytes);
+
+/// A trajectory's short name for titles: the file's base name ("paper_square").
+QString file_stem(const QString& path);
+
+}  // namespace ts::app

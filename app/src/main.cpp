@@ -1,0 +1,152 @@
+// trackstation: dispatch to a subcommand. Every command prints one line on stderr and exits
+// with code 2 for a bad option or file (docs/cli.md).
+
+#include <clocale>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <new>
+
+#include <QApplication>
+#include <QTextStream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "trackstation/formats/errors.hpp"
+
+#ifndef TS_VERSION
+#define TS_VERSION "0.0.0"
+#endif
+
+namespace {
+
+using ts::app::kExitUsage;
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const QStringList&);
+  void (*add_options)(QCommandLineParser&);
+};
+
+const Command kCommands[] = {
+    {"simulate", "closed-loop run on a simulated plant (CSV, metrics, plots)", &ts::app::run_simulate,
+     &ts::app::add_simulate_options},
+    {"check", "validate a trajectory, check its feasibility and the gain design", &ts::app::run_check,
+     &ts::app::add_check_options},
+};
+
+const Command* find_command(const QString& name) {
+  for (const Command& c : kCommands) {
+    if (name == QLatin1String(c.name)) return &c;
+  }
+  return nullptr;
+}
+
+QString general_help() {
+  QString text = QStringLiteral(
+      "Usage: trackstation COMMAND [options]\n"
+      "TrackStation: trajectory tracking for a differential-drive robot.\n\n"
+      "Commands:\n");
+  for (const Command& c : kCommands) text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -10).arg(QLatin1String(c.summary));
+  text += QStringLiteral("  %1  %2\n\n").arg(QStringLiteral("help"), -10).arg("show a command's options: trackstation help COMMAND");
+  text += QStringLiteral(
+      "Options:\n"
+      "  -h, --help     Displays help.\n"
+      "  -v, --version  Displays version information.\n\n"
+      "Exit codes: 0 success; 1 check found the trajectory infeasible; 2 bad option, input or output.\n"
+      "Headless commands use the offscreen Qt platform unless QT_QPA_PLATFORM is set.\n");
+  return text;
+}
+
+QString command_help(const Command& command) {
+  QCommandLineParser parser;
+  command.add_options(parser);
+  return ts::app::help_text(parser, QLatin1String(command.name));
+}
+
+void print_error(const QString& who, const std::string& message) {
+  QTextStream err(stderr);
+  // One line: newlines inside a message would break the contract.
+  QString text = QString::fromStdString(message);
+  text.replace('\n', ' ');
+  err << who << ": " << text << "\n";
+}
+
+/// Drops Qt's notice about a missing XDG_RUNTIME_DIR (harmless for headless commands, and stderr
+/// carries the one-line error contract); everything else goes to Qt's default handler.
+QtMessageHandler g_default_handler = nullptr;
+void message_handler(QtMsgType type, const QMessageLogContext& context, const QString& message) {
+  if (type != QtCriticalMsg && type != QtFatalMsg && message.contains(QLatin1String("XDG_RUNTIME_DIR"))) return;
+  if (g_default_handler != nullptr) g_default_handler(type, context, message);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // No display needed for the headless commands (the plots are QWidgets rendered to PNG).
+  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+  g_default_handler = qInstallMessageHandler(&message_handler);
+  QApplication app(argc, argv);
+  QApplication::setApplicationName("trackstation");
+  QApplication::setApplicationVersion(TS_VERSION);
+  std::setlocale(LC_NUMERIC, "C");  // QCoreApplication set it from the environment
+
+  QStringList args = QApplication::arguments();
+  args.removeFirst();
+  QTextStream out(stdout);
+  if (args.isEmpty()) {
+    QTextStream(stderr) << general_help();
+    return kExitUsage;
+  }
+  const QString first = args.front();
+  if (first == "-h" || first == "--help") {
+    out << general_help();
+    return 0;
+  }
+  if (first == "-v" || first == "--version") {
+    out << "trackstation " << TS_VERSION << "\n";
+    return 0;
+  }
+  if (first == "help") {
+    if (args.size() == 1) {
+      out << general_help();
+      return 0;
+    }
+    const Command* c = find_command(args[1]);
+    if (c == nullptr) {
+      print_error("trackstation help", "unknown command '" + args[1].toStdString() + "'");
+      return kExitUsage;
+    }
+    out << command_help(*c);
+    return 0;
+  }
+  const Command* command = find_command(first);
+  if (command == nullptr) {
+    print_error("trackstation", "unknown command '" + first.toStdString() + "' (try trackstation --help)");
+    return kExitUsage;
+  }
+  if (args.contains("--help") || args.contains("-h")) {
+    out << command_help(*command);
+    return 0;
+  }
+  const QString who = QStringLiteral("trackstation ") + QLatin1String(command->name);
+  try {
+    return command->run(args);
+  } catch (const ts::app::CliError& e) {
+    print_error(who, e.what());
+    return kExitUsage;
+  } catch (const ts::formats::FormatError& e) {
+    print_error(who, e.what());
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    print_error(who, e.what());
+    return kExitUsage;
+  } catch (const std::bad_alloc&) {
+    print_error(who, "out of memory");
+    return ts::app::kExitInternal;
+  } catch (const std::exception& e) {
+    print_error(who, std::string("internal error: ") + e.what());
+    return ts::app::kExitInternal;
+  }
+}

@@ -1,0 +1,314 @@
+// trackstation simulate: one closed-loop run on the ideal or the robot plant.
+//
+// Order of work (so a failure writes nothing): parse and validate every option, load every
+// input, run, compute metrics, render every output in memory, and only then write the files.
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include <QDir>
+#include <QFileInfo>
+#include <QTextStream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "trackstation/core/controller.hpp"
+#include "trackstation/core/metrics.hpp"
+#include "trackstation/core/plant.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/formats/profile_file.hpp"
+#include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/ui/run_plots.hpp"
+
+namespace ts::app {
+namespace {
+
+struct SimulateSettings {
+  QString trajectory_path;  // the JSON file, or the CSV of --reference
+  bool from_csv{false};
+  QString plant{"ideal"};
+  core::Integrator integrator{core::Integrator::kExact};
+  core::GainMode gains{core::FixedGains{}};
+  std::optional<double> ts_s;
+  std::optional<core::Pose> initial;
+  QString profile_path;
+  std::uint64_t seed{1};
+  QString csv_path, metrics_path, plots_dir;
+  bool quiet{false};
+};
+
+SimulateSettings parse_settings(const QStringList& arguments) {
+  QCommandLineParser parser;
+  add_simulate_options(parser);
+  parse_or_throw(parser, arguments);
+  SimulateSettings s;
+  const QStringList positional = parser.positionalArguments();
+  const bool has_reference = parser.isSet("reference");
+  if (positional.size() > 1) {
+    throw CliError("expected one TRAJECTORY, got " + std::to_string(positional.size()) + " (" +
+                   positional.join(' ').toStdString() + ")");
+  }
+  if (positional.size() == 1 && has_reference) {
+    throw CliError("give either TRAJECTORY or --reference FILE.csv, not both");
+  }
+  if (positional.isEmpty() && !has_reference) throw CliError("missing TRAJECTORY (a trajectory JSON file) or --reference FILE.csv");
+  s.from_csv = has_reference;
+  s.trajectory_path = has_reference ? parser.value("reference") : positional.front();
+
+  s.plant = parse_choice("plant", parser.value("plant"), {"ideal", "robot"});
+  if (parser.isSet("integrator")) {
+    const QString integrator = parse_choice("integrator", parser.value("integrator"), {"exact", "euler"});
+    if (s.plant != "ideal") throw CliError("--integrator: applies to the ideal plant only (got --plant " + s.plant.toStdString() + ")");
+    s.integrator = integrator == "euler" ? core::Integrator::kEuler : core::Integrator::kExact;
+  }
+  s.gains = parse_gains("gains", parser.value("gains"));
+  if (parser.isSet("ts")) s.ts_s = parse_positive("ts", parser.value("ts"));
+  if (parser.isSet("initial")) s.initial = parse_pose("initial", parser.value("initial"));
+  if (parser.isSet("profile")) s.profile_path = parser.value("profile");
+  if (parser.isSet("seed")) s.seed = parse_seed("seed", parser.value("seed"));
+  if (parser.isSet("csv")) {
+    s.csv_path = parser.value("csv");
+    check_output_file("csv", s.csv_path);
+  }
+  if (parser.isSet("metrics")) {
+    s.metrics_path = parser.value("metrics");
+    check_output_file("metrics", s.metrics_path);
+  }
+  if (parser.isSet("plots")) {
+    s.plots_dir = parser.value("plots");
+    check_output_dir("plots", s.plots_dir);
+  }
+  s.quiet = parser.isSet("quiet");
+  return s;
+}
+
+void require_file(const QString& what, const QString& path) {
+  const QFileInfo info(path);
+  if (!info.exists()) throw CliError(what.toStdString() + ": " + path.toStdString() + ": no such file");
+  if (!info.isFile()) throw CliError(what.toStdString() + ": " + path.toStdString() + ": not a regular file");
+}
+
+std::string pose_text(const core::Pose& p) {
+  return "(" + format_human(p.x_m) + ", " + format_human(p.y_m) + ", " + format_human(p.theta_rad) + ")";
+}
+
+std::string plant_label(const SimulateSettings& s) {
+  if (s.plant == "robot") return "robot plant";
+  return s.integrator == core::Integrator::kEuler ? "ideal plant (Euler)" : "ideal plant";
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Column order is part of the CLI contract (docs/cli.md).
+constexpr const char* kCsvHeader =
+    "t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
+    "v_meas,omega_meas,wheel_left_cmd,wheel_right_cmd,wheel_left_meas,wheel_right_meas,"
+    "x_true,y_true,theta_true,k1,k2,k3,saturated";
+
+QByteArray run_csv(const core::RunResult& result) {
+  std::string out = kCsvHeader;
+  out += '\n';
+  out.reserve(result.samples.size() * 27 * 24);
+  for (const core::RunSample& s : result.samples) {
+    const double row[] = {s.reference.t_s, s.reference.x_m, s.reference.y_m, s.reference.theta_rad,
+                          s.reference.v_mps, s.reference.omega_radps, s.pose.x_m, s.pose.y_m, s.pose.theta_rad,
+                          s.control.command.v_mps, s.control.command.omega_radps, s.control.error.e1_m,
+                          s.control.error.e2_m, s.control.error.e3_rad, s.measured.v_mps, s.measured.omega_radps,
+                          s.wheel_command.left_mps, s.wheel_command.right_mps, s.wheel_measured.left_mps,
+                          s.wheel_measured.right_mps, s.true_pose.x_m, s.true_pose.y_m, s.true_pose.theta_rad,
+                          s.control.gains.k1, s.control.gains.k2, s.control.gains.k3};
+    for (double v : row) {
+      out += format_g17(v);
+      out += ',';
+    }
+    out += s.saturated ? '1' : '0';
+    out += '\n';
+  }
+  return QByteArray::fromStdString(out);
+}
+
+void write_segment_metrics(JsonWriter& j, const core::SegmentMetrics& m) {
+  j.begin_object();
+  j.key("label").value(m.label);
+  j.key("t_start_s").value(m.t_start_s);
+  j.key("t_end_s").value(m.t_end_s);
+  j.key("samples").value(m.samples);
+  j.key("rms_position_error_m").value(m.rms_position_error_m);
+  j.key("max_position_error_m").value(m.max_position_error_m);
+  j.key("rms_abs_e3_rad").value(m.rms_abs_e3_rad);
+  j.key("max_abs_e3_rad").value(m.max_abs_e3_rad);
+  j.key("final_position_error_m").value(m.final_position_error_m);
+  j.key("final_abs_e3_rad").value(m.final_abs_e3_rad);
+  j.key("settling_time_s").optional(m.settling_time_s);
+  j.key("max_abs_v_mps").value(m.max_abs_v_mps);
+  j.key("max_abs_omega_radps").value(m.max_abs_omega_radps);
+  j.key("max_abs_wheel_command_mps").value(m.max_abs_wheel_command_mps);
+  j.key("max_abs_wheel_measured_mps").value(m.max_abs_wheel_measured_mps);
+  j.key("saturated_time_s").value(m.saturated_time_s);
+  j.end_object();
+}
+
+QByteArray metrics_json(const SimulateSettings& s, const std::string& trajectory_name, const std::string& profile_name,
+                        double ts_s, const core::Pose& initial, const core::MetricsOptions& options,
+                        const core::RunMetrics& metrics) {
+  JsonWriter j;
+  j.begin_object();
+  j.key("format").value("trackstation.metrics");
+  j.key("version").value(1);
+  j.key("settings").begin_object();
+  j.key("trajectory").value(trajectory_name);
+  j.key("trajectory_file").value(s.trajectory_path.toStdString());
+  j.key("trajectory_form").value(s.from_csv ? "csv" : "json");
+  j.key("controller").value("linear");
+  j.key("plant").value(s.plant.toStdString());
+  if (s.plant == "ideal") {
+    j.key("integrator").value(s.integrator == core::Integrator::kEuler ? "euler" : "exact");
+  } else {
+    j.key("integrator").null();
+  }
+  j.key("gains").begin_object();
+  if (const auto* f = std::get_if<core::FixedGains>(&s.gains)) {
+    j.key("mode").value("fixed");
+    j.key("k1").value(f->k1);
+    j.key("k2").value(f->k2);
+    j.key("k3").value(f->k3);
+  } else {
+    const auto& g = std::get<core::ScheduledGains>(s.gains);
+    j.key("mode").value("scheduled");
+    j.key("zeta").value(g.zeta);
+    j.key("g").value(g.g);
+  }
+  j.end_object();
+  j.key("sample_time_s").value(ts_s);
+  j.key("seed").value(s.seed);
+  j.key("initial_pose").begin_object();
+  j.key("x_m").value(initial.x_m);
+  j.key("y_m").value(initial.y_m);
+  j.key("theta_rad").value(initial.theta_rad);
+  j.end_object();
+  j.key("profile").value(profile_name);
+  if (s.profile_path.isEmpty()) {
+    j.key("profile_file").null();
+  } else {
+    j.key("profile_file").value(s.profile_path.toStdString());
+  }
+  j.key("settle_band_position_m").value(options.settle_band_position_m);
+  j.key("settle_band_heading_rad").value(options.settle_band_heading_rad);
+  j.end_object();
+  j.key("run");
+  write_segment_metrics(j, metrics.run);
+  j.key("segments").begin_array();
+  for (const auto& m : metrics.segments) write_segment_metrics(j, m);
+  j.end_array();
+  j.end_object();
+  return QByteArray::fromStdString(j.str());
+}
+
+std::string summary(const SimulateSettings& s, const std::string& name, const core::Trajectory& trajectory,
+                    const core::Pose& initial, const core::SegmentMetrics& m) {
+  std::string text = name + ": " + format_human(trajectory.duration_s()) + " s (" +
+                     std::to_string(trajectory.samples.size()) + " samples at Ts = " +
+                     format_human(trajectory.sample_time_s) + " s) on the " + plant_label(s);
+  if (s.plant == "robot") text += " (seed " + std::to_string(s.seed) + ")";
+  text += ", " + describe_gains(s.gains) + ", robot from " + pose_text(initial) + ". ";
+  text += "Position error RMS " + format_human(m.rms_position_error_m) + " m, max " +
+          format_human(m.max_position_error_m) + " m; final " + format_human(m.final_position_error_m) +
+          " m and |e3| " + format_human(m.final_abs_e3_rad) + " rad; ";
+  text += m.settling_time_s ? "settled after " + format_human(*m.settling_time_s) + " s. " : std::string("never settled. ");
+  text += "Max |v| " + format_human(m.max_abs_v_mps) + " m/s, max |omega| " + format_human(m.max_abs_omega_radps) +
+          " rad/s, max |wheel command| " + format_human(m.max_abs_wheel_command_mps) + " m/s, saturated for " +
+          format_human(m.saturated_time_s) + " s.";
+  return text;
+}
+
+}  // namespace
+
+void add_simulate_options(QCommandLineParser& parser) {
+  parser.setApplicationDescription(
+      "Runs the paper's tracking controller in closed loop on a simulated plant and reports the errors.");
+  parser.addPositionalArgument("TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md). Omit with --reference.",
+                               "[TRAJECTORY]");
+  parser.addHelpOption();
+  parser.addOptions({
+      {"plant", "Simulated plant: ideal (Eq. 6) or robot (wheel-level, odometry). Default ideal.", "ideal|robot",
+       "ideal"},
+      {"integrator", "Ideal plant only: exact (arc) or euler integration of Eq. 6. Default exact.", "exact|euler",
+       "exact"},
+      {"gains",
+       "fixed:K1,K2,K3 or scheduled:ZETA,G (Eqs. 21-22). Default fixed:0.8,3.0,0.8 (Table 1).", "MODE", kDefaultGains},
+      {"ts", "Control sample time [s]. Default: the file's sample_time_s, else 0.1.", "SECONDS"},
+      {"initial", "Robot start pose [m, m, rad]. Default: the file's robot_initial, else the reference's first pose.",
+       "X,Y,THETA"},
+      {"reference", "Sampled reference table (CSV t,x,y[,dx,dy,ddx,ddy]) instead of TRAJECTORY.", "FILE.csv"},
+      {"profile", "Robot profile (JSON, docs/robot-profile.md). Default: the built-in paper robot.", "FILE"},
+      {"seed", "Seed of the robot plant's noise. Default 1.", "N", "1"},
+      {"csv", "Write one row per control sample to this CSV file.", "OUT.csv"},
+      {"metrics", "Write run and per-segment metrics to this JSON file.", "OUT.json"},
+      {"plots", "Write xy.png, velocities.png and errors.png into this directory (created if missing).", "DIR"},
+      {"quiet", "No summary on stdout."},
+  });
+}
+
+int run_simulate(const QStringList& arguments) {
+  const SimulateSettings s = parse_settings(arguments);
+
+  // Inputs.
+  core::RobotProfile profile;
+  if (!s.profile_path.isEmpty()) {
+    require_file("--profile", s.profile_path);
+    profile = formats::load_profile_file(s.profile_path.toStdString());
+  }
+  core::Trajectory trajectory;
+  std::string name = file_stem(s.trajectory_path).toStdString();
+  if (s.from_csv) {
+    require_file("--reference", s.trajectory_path);
+    trajectory = formats::trajectory_from_table_csv(s.trajectory_path.toStdString(), s.ts_s.value_or(0.1));
+  } else {
+    require_file("TRAJECTORY", s.trajectory_path);
+    trajectory = formats::load_trajectory_file(s.trajectory_path.toStdString(), s.ts_s).trajectory;
+  }
+  if (trajectory.samples.empty()) throw CliError(s.trajectory_path.toStdString() + ": the trajectory has no samples");
+  const double ts_s = trajectory.sample_time_s;
+  const core::Pose initial = s.initial ? *s.initial : trajectory.robot_initial.value_or(trajectory.samples.front().pose());
+
+  // The run.
+  core::LinearTrackingController controller(s.gains);
+  std::unique_ptr<core::Plant> plant;
+  if (s.plant == "robot") {
+    plant = std::make_unique<core::RobotPlant>(profile, s.seed);
+  } else {
+    plant = std::make_unique<core::IdealPlant>(profile.geometry, s.integrator);
+  }
+  const core::RunResult result = core::run_closed_loop(trajectory, controller, *plant, initial, profile.geometry);
+  const core::MetricsOptions metrics_options;
+  const core::RunMetrics metrics = core::compute_metrics(result, ts_s, profile.limits, metrics_options);
+
+  // Outputs, rendered before anything is written.
+  QByteArray csv, json;
+  if (!s.csv_path.isEmpty()) csv = run_csv(result);
+  if (!s.metrics_path.isEmpty()) json = metrics_json(s, name, profile.name, ts_s, initial, metrics_options, metrics);
+  std::vector<ui::RenderedImage> images;
+  if (!s.plots_dir.isEmpty()) {
+    const std::string label = plant_label(s) + ", " + gains_kind(s.gains);
+    images = ui::render_run_plots(ui::make_run_plot_data(result, name, label));
+  }
+
+  // Write.
+  try {
+    if (!s.csv_path.isEmpty()) write_file_atomically(s.csv_path, csv);
+    if (!s.metrics_path.isEmpty()) write_file_atomically(s.metrics_path, json);
+    if (!images.empty()) ui::write_images(images, s.plots_dir.toStdString());
+  } catch (const std::runtime_error& e) {
+    throw CliError(e.what());
+  }
+
+  if (!s.quiet) {
+    QTextStream out(stdout);
+    out << QString::fromStdString(summary(s, name, trajectory, initial, metrics.run)) << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace ts::app

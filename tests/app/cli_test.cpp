@@ -1,0 +1,362 @@
+// The trackstation CLI contract (docs/cli.md), tested on the real executable.
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QImage>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <gtest/gtest.h>
+
+namespace {
+
+struct Result {
+  int exit_code{-1};
+  QString out, err;
+};
+
+Result run(const QStringList& args, const QString& working_dir = {}) {
+  QProcess p;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert("QT_QPA_PLATFORM", "offscreen");
+  p.setProcessEnvironment(env);
+  if (!working_dir.isEmpty()) p.setWorkingDirectory(working_dir);
+  p.start(QStringLiteral(TS_TRACKSTATION_EXE), args);
+  if (!p.waitForFinished(120000)) {
+    p.kill();
+    p.waitForFinished();
+    return {};
+  }
+  Result r;
+  r.exit_code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromUtf8(p.readAllStandardOutput());
+  r.err = QString::fromUtf8(p.readAllStandardError());
+  return r;
+}
+
+QString resource(const QString& relative) { return QStringLiteral(TS_RESOURCES_DIR "/") + relative; }
+QString paper_square() { return resource("trajectories/paper_square.json"); }
+
+QByteArray read_all(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return f.readAll();
+}
+
+void write_text(const QString& path, const QByteArray& text) {
+  QFile f(path);
+  ASSERT_TRUE(f.open(QIODevice::WriteOnly)) << path.toStdString();
+  f.write(text);
+}
+
+/// A small valid trajectory of our own (one straight and one arc).
+QByteArray small_trajectory_json() {
+  return R"({
+  "format": "trackstation.trajectory",
+  "version": 1,
+  "name": "small",
+  "sample_time_s": 0.1,
+  "reference_start": { "x_m": 0, "y_m": 0, "theta_rad": 0 },
+  "path": { "type": "segments", "segments": [
+    { "type": "straight", "v_mps": 0.2, "duration_s": 5 },
+    { "type": "arc", "v_mps": 0.2, "omega_radps": 0.4, "duration_s": 5 } ] }
+})";
+}
+
+const char* const kHeader =
+    "t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
+    "v_meas,omega_meas,wheel_left_cmd,wheel_right_cmd,wheel_left_meas,wheel_right_meas,"
+    "x_true,y_true,theta_true,k1,k2,k3,saturated";
+
+std::vector<QStringList> csv_rows(const QString& path, QString* header) {
+  const QStringList lines = QString::fromUtf8(read_all(path)).split('\n', Qt::SkipEmptyParts);
+  std::vector<QStringList> rows;
+  for (qsizetype i = 0; i < lines.size(); ++i) {
+    if (i == 0) {
+      *header = lines[i];
+      continue;
+    }
+    rows.push_back(lines[i].split(','));
+  }
+  return rows;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(tmp_.isValid());
+    ASSERT_TRUE(QFileInfo(QStringLiteral(TS_TRACKSTATION_EXE)).isExecutable());
+  }
+  QString path(const QString& name) const { return QDir(tmp_.path()).filePath(name); }
+  /// Every output an exit-2 run could have written.
+  QStringList outputs() const { return {"--csv", path("o.csv"), "--metrics", path("m.json"), "--plots", path("plots")}; }
+  void expect_nothing_written() const {
+    EXPECT_FALSE(QFileInfo::exists(path("o.csv")));
+    EXPECT_FALSE(QFileInfo::exists(path("m.json")));
+    EXPECT_FALSE(QFileInfo::exists(path("plots")));
+  }
+  /// Exit 2, exactly one line on stderr containing `needle`, nothing written.
+  void expect_usage_error(const QStringList& args, const QString& needle) const {
+    const Result r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err.toStdString();
+    EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
+    EXPECT_TRUE(r.err.endsWith('\n'));
+    EXPECT_TRUE(r.err.contains(needle)) << "stderr: " << r.err.toStdString() << "\nexpected: " << needle.toStdString();
+    expect_nothing_written();
+  }
+  QTemporaryDir tmp_;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+TEST_F(Cli, HelpAndVersion) {
+  Result r = run({"--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(r.out.contains("simulate"));
+  EXPECT_TRUE(r.out.contains("check"));
+  r = run({"help", "simulate"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(r.out.startsWith("Usage: trackstation simulate")) << r.out.toStdString();
+  for (const char* opt : {"--plant", "--integrator", "--gains", "--ts", "--initial", "--reference", "--profile",
+                          "--seed", "--csv", "--metrics", "--plots", "--quiet"}) {
+    EXPECT_TRUE(r.out.contains(opt)) << opt;
+  }
+  r = run({"simulate", "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(r.out.contains("--gains"));
+  r = run({"help", "check"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(r.out.startsWith("Usage: trackstation check"));
+  r = run({"--version"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(r.out.startsWith("trackstation ")) << r.out.toStdString();
+  r = run({});
+  EXPECT_EQ(r.exit_code, 2);
+  r = run({"frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.count('\n'), 1);
+}
+
+TEST_F(Cli, SimulateCsvContract) {
+  const Result r = run({"simulate", paper_square(), "--csv", path("o.csv"), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.isEmpty());
+  EXPECT_TRUE(r.err.isEmpty()) << r.err.toStdString();
+  QString header;
+  const auto rows = csv_rows(path("o.csv"), &header);
+  EXPECT_EQ(header, QString::fromLatin1(kHeader));
+  ASSERT_EQ(rows.size(), 801u);  // 80 s at 0.1 s, both ends
+  const int columns = static_cast<int>(header.split(',').size());
+  EXPECT_EQ(columns, 27);
+  for (const QStringList& row : rows) ASSERT_EQ(row.size(), columns);
+
+  // Numbers read back exactly: each field is the %.17g of the double it parses to.
+  for (std::size_t i = 0; i < rows.size(); i += 37) {
+    for (const QString& field : rows[i]) {
+      const std::string text = field.toStdString();
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      ASSERT_EQ(*end, '\0') << text;
+      char again[64];
+      std::snprintf(again, sizeof again, "%.17g", v);
+      EXPECT_EQ(text, again);
+    }
+  }
+  // Row 0: the robot starts at the file's robot_initial (0, -0.5, 0), the reference at (0, 0, 0).
+  EXPECT_EQ(rows[0][0], "0");
+  EXPECT_EQ(rows[0][6].toDouble(), 0.0);
+  EXPECT_EQ(rows[0][7].toDouble(), -0.5);
+  EXPECT_EQ(rows[0][8].toDouble(), 0.0);
+  EXPECT_DOUBLE_EQ(rows.back()[0].toDouble(), 80.0);
+  // Table 1 gains in the k columns; the ideal plant never saturates; truth equals odometry.
+  EXPECT_EQ(rows[10][23].toDouble(), 0.8);
+  EXPECT_EQ(rows[10][24].toDouble(), 3.0);
+  EXPECT_EQ(rows[10][25].toDouble(), 0.8);
+  for (const QStringList& row : rows) {
+    EXPECT_EQ(row[26], "0");
+    EXPECT_EQ(row[6], row[20]);
+  }
+}
+
+TEST_F(Cli, PaperSquareConvergesOnIdealPlant) {
+  const Result r = run({"simulate", paper_square(), "--csv", path("o.csv"), "--metrics", path("m.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.contains("paper_square")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("RMS"));
+  QString header;
+  const auto rows = csv_rows(path("o.csv"), &header);
+  ASSERT_FALSE(rows.empty());
+  const QStringList& last = rows.back();
+  const double final_error = std::hypot(last[1].toDouble() - last[6].toDouble(), last[2].toDouble() - last[7].toDouble());
+  EXPECT_LT(final_error, 0.02);
+  const QJsonObject metrics = QJsonDocument::fromJson(read_all(path("m.json"))).object();
+  EXPECT_LT(metrics["run"].toObject()["final_position_error_m"].toDouble(1.0), 0.02);
+  EXPECT_DOUBLE_EQ(metrics["run"].toObject()["max_position_error_m"].toDouble(), 0.5);  // the initial offset
+}
+
+TEST_F(Cli, MetricsJsonIsDeterministicAndComplete) {
+  const QStringList common = {"simulate", paper_square(), "--quiet", "--plant", "robot", "--seed", "7"};
+  ASSERT_EQ(run(common + QStringList{"--metrics", path("a.json")}).exit_code, 0);
+  ASSERT_EQ(run(common + QStringList{"--metrics", path("b.json")}).exit_code, 0);
+  const QByteArray a = read_all(path("a.json"));
+  ASSERT_FALSE(a.isEmpty());
+  EXPECT_EQ(a, read_all(path("b.json")));
+  QJsonParseError error;
+  const QJsonObject root = QJsonDocument::fromJson(a, &error).object();
+  ASSERT_EQ(error.error, QJsonParseError::NoError);
+  const QJsonObject settings = root["settings"].toObject();
+  EXPECT_EQ(settings["plant"].toString(), "robot");
+  EXPECT_EQ(settings["seed"].toInt(), 7);
+  EXPECT_EQ(settings["gains"].toObject()["mode"].toString(), "fixed");
+  EXPECT_DOUBLE_EQ(settings["sample_time_s"].toDouble(), 0.1);
+  EXPECT_DOUBLE_EQ(settings["initial_pose"].toObject()["y_m"].toDouble(), -0.5);
+  const QJsonObject run_metrics = root["run"].toObject();
+  for (const char* key : {"rms_position_error_m", "max_position_error_m", "rms_abs_e3_rad", "max_abs_e3_rad",
+                          "final_position_error_m", "final_abs_e3_rad", "settling_time_s", "max_abs_v_mps",
+                          "max_abs_omega_radps", "max_abs_wheel_command_mps", "max_abs_wheel_measured_mps",
+                          "saturated_time_s"}) {
+    EXPECT_TRUE(run_metrics.contains(key)) << key;
+  }
+  EXPECT_GE(root["segments"].toArray().size(), 4);
+  // Keys in the documented order, not alphabetical.
+  EXPECT_LT(a.indexOf("\"format\""), a.indexOf("\"settings\""));
+  EXPECT_LT(a.indexOf("\"rms_position_error_m\""), a.indexOf("\"max_position_error_m\""));
+  // A different seed gives a different robot run.
+  ASSERT_EQ(run({"simulate", paper_square(), "--quiet", "--plant", "robot", "--seed", "8", "--metrics", path("c.json")}).exit_code, 0);
+  EXPECT_NE(read_all(path("c.json")), a);
+}
+
+TEST_F(Cli, PlotsWritesThreePngs) {
+  const Result r = run({"simulate", paper_square(), "--quiet", "--plots", path("plots/run1")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  for (const char* name : {"xy.png", "velocities.png", "errors.png"}) {
+    QImage image;
+    ASSERT_TRUE(image.load(path("plots/run1/") + name, "PNG")) << name;
+    EXPECT_EQ(image.size(), QSize(1000, 700));
+  }
+}
+
+TEST_F(Cli, OptionsAreHonoured) {
+  // Scheduled gains, Euler, explicit Ts and initial pose: the CSV shows them.
+  Result r = run({"simulate", paper_square(), "--quiet", "--gains", "scheduled:0.2,30", "--integrator", "euler",
+                  "--ts", "0.05", "--initial", "0.1,-0.2,0.3", "--csv", path("o.csv")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  QString header;
+  auto rows = csv_rows(path("o.csv"), &header);
+  EXPECT_EQ(rows.size(), 1601u);
+  EXPECT_EQ(rows[0][6].toDouble(), 0.1);
+  EXPECT_EQ(rows[0][7].toDouble(), -0.2);
+  EXPECT_EQ(rows[0][8].toDouble(), 0.3);
+  // Eq. 21 at v_r = 0.1, omega_r = 0: wn = sqrt(30) * 0.1, k1 = k3 = 2 zeta wn, k2 = g |v_r| = 3.
+  EXPECT_NEAR(rows[5][23].toDouble(), 2 * 0.2 * std::sqrt(30.0) * 0.1, 1e-12);
+  EXPECT_NEAR(rows[5][24].toDouble(), 3.0, 1e-12);
+
+  // The sampled CSV form instead of a JSON file.
+  r = run({"simulate", "--reference", resource("trajectories/table_ellipse.csv"), "--quiet", "--csv", path("e.csv")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  rows = csv_rows(path("e.csv"), &header);
+  EXPECT_GT(rows.size(), 10u);
+
+  // Our own file, a profile, the robot plant.
+  write_text(path("small.json"), small_trajectory_json());
+  r = run({"simulate", path("small.json"), "--plant", "robot", "--profile", resource("profiles/paper_robot.json"),
+           "--csv", path("s.csv")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  rows = csv_rows(path("s.csv"), &header);
+  EXPECT_EQ(rows.size(), 101u);
+  EXPECT_TRUE(r.out.contains("robot plant"));
+}
+
+TEST_F(Cli, UnknownOption) { expect_usage_error(QStringList{"simulate", paper_square(), "--frobnicate"} + outputs(), "frobnicate"); }
+
+TEST_F(Cli, BadGains) {
+  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "fixed:1,2"} + outputs(),
+                     "trackstation simulate: --gains: expected fixed:K1,K2,K3 or scheduled:ZETA,G, got 'fixed:1,2'");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "pid:1,2,3"} + outputs(), "--gains");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "fixed:1,x,3"} + outputs(), "--gains");
+}
+
+TEST_F(Cli, BadValues) {
+  expect_usage_error(QStringList{"simulate", paper_square(), "--plant", "real"} + outputs(), "--plant");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--ts", "0"} + outputs(), "--ts");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--initial", "1,2"} + outputs(), "--initial");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--seed", "-3"} + outputs(), "--seed");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--plant", "robot", "--integrator", "euler"} + outputs(),
+                     "--integrator");
+}
+
+TEST_F(Cli, MissingFile) {
+  expect_usage_error(QStringList{"simulate", path("nope.json")} + outputs(), "nope.json");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--profile", path("nope_profile.json")} + outputs(),
+                     "nope_profile.json");
+}
+
+TEST_F(Cli, InvalidJsonNamesThePath) {
+  QByteArray text = small_trajectory_json();
+  text.replace("\"duration_s\": 5 },", "\"duration_s\": -5 },");
+  write_text(path("bad.json"), text);
+  expect_usage_error(QStringList{"simulate", path("bad.json")} + outputs(), "$.path.segments[0].duration_s");
+  write_text(path("broken.json"), "{ \"format\": ");
+  expect_usage_error(QStringList{"simulate", path("broken.json")} + outputs(), "broken.json");
+}
+
+TEST_F(Cli, TrajectoryAndReferenceAreExclusive) {
+  expect_usage_error(QStringList{"simulate", paper_square(), "--reference", resource("trajectories/table_ellipse.csv")} +
+                         outputs(),
+                     "not both");
+  expect_usage_error(QStringList{"simulate"} + outputs(), "TRAJECTORY");
+}
+
+TEST_F(Cli, UnwritableOutputWritesNothing) {
+  // The metrics file's directory does not exist: the CSV and the plots are not written either.
+  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("plots"), "--metrics",
+                      path("no/such/dir/m.json")},
+                     "--metrics");
+  write_text(path("file"), "x");
+  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("file/plots")}, "--plots");
+}
+
+TEST_F(Cli, CheckVerdicts) {
+  Result r = run({"check", paper_square()});
+  EXPECT_EQ(r.exit_code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.contains("feasible"));
+  EXPECT_TRUE(r.out.contains("heading jump")) << r.out.toStdString();  // the square's corners
+  EXPECT_TRUE(r.out.contains("poles"));
+  EXPECT_TRUE(r.out.contains("wn"));
+
+  // A profile whose wheels cannot reach 0.1 m/s.
+  write_text(path("slow.json"), R"({ "format": "trackstation.robot_profile", "version": 1, "name": "slow",
+    "limits": { "max_wheel_speed_mps": 0.05 } })");
+  r = run({"check", paper_square(), "--profile", path("slow.json")});
+  EXPECT_EQ(r.exit_code, 1) << r.err.toStdString() << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("NOT feasible")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("excess"));
+
+  write_text(path("bad.json"), "{ \"format\": \"trackstation.trajectory\", \"version\": 1, \"path\": 3 }");
+  r = run({"check", path("bad.json")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.count('\n'), 1);
+  EXPECT_TRUE(r.err.contains("$")) << r.err.toStdString();
+  r = run({"check", path("missing.json")});
+  EXPECT_EQ(r.exit_code, 2);
+  r = run({"check", paper_square(), "--bogus"});
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST_F(Cli, CheckPlots) {
+  const Result r = run({"check", paper_square(), "--plots", path("ref")});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  for (const char* name : {"reference_xy.png", "feedforward.png"}) {
+    QImage image;
+    EXPECT_TRUE(image.load(path("ref/") + name, "PNG")) << name;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,13 @@
+# ts_ui: Qt Widgets code (plots with QCustomPlot), shared by the headless commands and the GUI.
+add_library(ts_ui STATIC
+  src/run_plots.cpp
+)
+add_library(ts::ui ALIAS ts_ui)
+target_include_directories(ts_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ts_ui
+  PUBLIC ts::core Qt6::Widgets
+  PRIVATE QCustomPlotQt6::QCustomPlotQt6 Qt6::PrintSupport)
+# Link against the shared QCustomPlot library (import declarations instead of inline definitions).
+target_compile_definitions(ts_ui PUBLIC QCUSTOMPLOT_USE_LIBRARY)
+target_compile_features(ts_ui PUBLIC cxx_std_20)
+ts_set_warnings(ts_ui)

@@ -1,0 +1,103 @@
+#pragma once
+// Plots of a closed-loop run and of a reference trajectory, built as real QCustomPlot widgets.
+// The same configure_* functions serve the headless commands (rendered to PNG on the offscreen
+// platform) and the GUI (a QCustomPlot in a window).
+//
+// Thread: GUI thread only (QCustomPlot is a QWidget). A QApplication must exist; headless
+// callers set QT_QPA_PLATFORM=offscreen before constructing it.
+// Ownership: configure_* clear the plot and then own nothing; every item, graph and layout
+// element they create is owned by the QCustomPlot passed in.
+
+#include <string>
+#include <vector>
+
+#include <QByteArray>
+
+#include "trackstation/core/robot_profile.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/core/trajectory.hpp"
+
+class QCustomPlot;
+
+namespace ts::ui {
+
+/// Column arrays of one run, in SI units, one entry per control sample.
+struct RunPlotData {
+  std::string trajectory_name;  // "paper_square"
+  std::string settings_label;   // "ideal plant, fixed gains": shown in the titles' parentheses
+  std::vector<double> t_s;
+  std::vector<double> x_ref_m, y_ref_m, theta_ref_rad, v_ref_mps, omega_ref_radps;
+  std::vector<double> x_m, y_m, theta_rad;               // pose the controller used
+  std::vector<double> x_true_m, y_true_m, theta_true_rad;  // ground truth
+  bool has_distinct_truth{false};  // true pose differs from the controller's pose somewhere (robot plant)
+  std::vector<double> v_cmd_mps, omega_cmd_radps;     // commands
+  std::vector<double> v_meas_mps, omega_meas_radps;   // Eqs. 3-4 of the measured wheel speeds
+  std::vector<double> e1_m, e2_m, e3_rad;
+  std::vector<core::SegmentSpan> segments;
+  std::size_t size() const { return t_s.size(); }
+};
+
+RunPlotData make_run_plot_data(const core::RunResult& result, std::string trajectory_name,
+                               std::string settings_label);
+
+/// Column arrays of a reference trajectory alone, with the wheel speeds of its feedforward.
+struct TrajectoryPlotData {
+  std::string trajectory_name;
+  std::string settings_label;  // e.g. "Ts = 0.1 s, profile paper-robot"
+  std::vector<double> t_s, x_m, y_m, theta_rad, v_mps, omega_radps;
+  std::vector<double> wheel_left_mps, wheel_right_mps;  // Eqs. 1-2 of (v_r, omega_r)
+  double max_wheel_speed_mps{0};                        // the profile's limit (drawn as a band)
+  std::vector<core::SegmentSpan> segments;
+  std::size_t size() const { return t_s.size(); }
+};
+
+TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory, const core::DriveGeometry& geometry,
+                                             const core::RobotLimits& limits, std::string settings_label);
+
+// ---------------------------------------------------------------------------------------------
+// Configure a plot. Each clears `plot` first. The XY plots give both axes the same metres per
+// pixel for the plot's current size: after resizing the widget call apply_equal_scale again.
+
+/// Reference and robot path, start markers, heading glyph at the end, segment starts, legend.
+void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data);
+/// Two stacked axis rects: v [m/s] and omega [rad/s] against t, reference / commanded / measured.
+void configure_velocity_plot(QCustomPlot& plot, const RunPlotData& data);
+/// Two stacked axis rects: e1, e2 [m] and e3 [rad] against t.
+void configure_error_plot(QCustomPlot& plot, const RunPlotData& data);
+
+/// The reference path alone (start marker, heading glyph, segment starts).
+void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& data);
+/// Three stacked axis rects: v_r, omega_r, and wheel speeds with the profile's limit.
+void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& data);
+
+/// Sets the ranges of the plot's first axis rect so that both axes have the same metres per
+/// pixel and the box [x_min, x_max] x [y_min, y_max] (plus a margin) is visible. Relayouts the
+/// plot at its current size (and again after the tick labels changed) so the ratio is exact.
+void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_min, double y_max);
+
+// ---------------------------------------------------------------------------------------------
+// Rendering.
+
+struct RenderedImage {
+  std::string file_name;  // "xy.png"
+  QByteArray png;
+};
+
+/// Builds one QCustomPlot per figure at width_px x height_px and renders it to PNG bytes.
+/// Files: xy.png, velocities.png, errors.png.
+std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px = 1000, int height_px = 700);
+/// Files: reference_xy.png, feedforward.png.
+std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px = 1000,
+                                                   int height_px = 700);
+
+/// Creates `dir` if missing and writes each image through a QSaveFile (a failed write leaves no
+/// partial file). Returns the paths written. Throws std::runtime_error naming the file.
+std::vector<std::string> write_images(const std::vector<RenderedImage>& images, const std::string& dir);
+
+/// render_run_plots + write_images.
+std::vector<std::string> write_run_plots(const RunPlotData& data, const std::string& dir, int width_px = 1000,
+                                         int height_px = 700);
+std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir,
+                                                int width_px = 1000, int height_px = 700);
+
+}  // namespace ts::ui

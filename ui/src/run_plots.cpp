@@ -1,0 +1,606 @@
+#include "trackstation/ui/run_plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <QBuffer>
+#include <QDir>
+#include <QFileInfo>
+#include <QSaveFile>
+
+#include <qcustomplot.h>
+
+#include "trackstation/core/kinematics.hpp"
+
+namespace ts::ui {
+namespace {
+
+// Okabe-Ito palette (distinct for colour-blind readers too).
+const QColor kReferenceColor(40, 40, 40);
+const QColor kRobotColor(0, 114, 178);      // blue
+const QColor kTruthColor(204, 121, 167);    // reddish purple
+const QColor kCommandColor(230, 120, 0);    // orange
+const QColor kMeasuredColor(0, 158, 115);   // bluish green
+const QColor kE1Color(0, 114, 178);
+const QColor kE2Color(213, 94, 0);
+const QColor kE3Color(0, 158, 115);
+const QColor kLimitColor(200, 30, 30);
+const QColor kGridColor(225, 225, 225);
+const QColor kSegmentLineColor(160, 160, 160);
+
+const char* const kFontFamily = "DejaVu Sans";
+
+QVector<double> to_qvector(const std::vector<double>& v) { return QVector<double>(v.begin(), v.end()); }
+
+QString title_text(const char* what, const std::string& name, const std::string& settings) {
+  QString s = QString::fromUtf8(what) + QString::fromUtf8(" \u2014 ") + QString::fromStdString(name);
+  if (!settings.empty()) s += " (" + QString::fromStdString(settings) + ")";
+  return s;
+}
+
+QPen pen(const QColor& color, double width, Qt::PenStyle style = Qt::SolidLine) {
+  QPen p(color, width, style);
+  p.setCapStyle(Qt::FlatCap);
+  p.setJoinStyle(Qt::RoundJoin);
+  return p;
+}
+
+/// Removes everything from the plot and gives it a title row; returns the (empty) grid below it.
+QCPLayoutGrid* reset_plot(QCustomPlot& plot, const QString& title) {
+  plot.clearItems();
+  plot.clearPlottables();
+  plot.plotLayout()->clear();  // deletes axis rects, their axes and the default legend
+  plot.setAutoAddPlottableToLegend(false);
+  plot.setBackground(Qt::white);
+  plot.setFont(QFont(kFontFamily, 10));
+  plot.setAntialiasedElements(QCP::aeAll);
+  plot.setNotAntialiasedElements(QCP::aeGrid | QCP::aeAxes);
+  plot.plotLayout()->setRowSpacing(0);
+
+  auto* title_element = new QCPTextElement(&plot, title, QFont(kFontFamily, 13, QFont::Bold));
+  title_element->setTextColor(QColor(20, 20, 20));
+  title_element->setMargins(QMargins(0, 8, 0, 4));
+  plot.plotLayout()->addElement(0, 0, title_element);
+
+  auto* body = new QCPLayoutGrid;
+  plot.plotLayout()->addElement(1, 0, body);
+  plot.plotLayout()->setRowStretchFactor(0, 0.001);
+  plot.plotLayout()->setRowStretchFactor(1, 1.0);
+  return body;
+}
+
+void style_axis(QCPAxis* axis, const QString& label) {
+  axis->setLabel(label);
+  axis->setLabelFont(QFont(kFontFamily, 11));
+  axis->setTickLabelFont(QFont(kFontFamily, 10));
+  axis->setBasePen(pen(QColor(60, 60, 60), 1));
+  axis->setTickPen(pen(QColor(60, 60, 60), 1));
+  axis->setSubTickPen(pen(QColor(60, 60, 60), 1));
+  axis->setTickLengthIn(5);
+  axis->setSubTickLengthIn(3);
+  axis->grid()->setPen(pen(kGridColor, 1));
+  axis->grid()->setSubGridVisible(false);
+  axis->grid()->setZeroLinePen(pen(QColor(190, 190, 190), 1));
+}
+
+/// An axis rect with a boxed frame (top and right axes mirror bottom and left, without labels).
+QCPAxisRect* new_axis_rect(QCustomPlot& plot, const QString& x_label, const QString& y_label) {
+  auto* rect = new QCPAxisRect(&plot, true);
+  style_axis(rect->axis(QCPAxis::atBottom), x_label);
+  style_axis(rect->axis(QCPAxis::atLeft), y_label);
+  for (auto type : {QCPAxis::atTop, QCPAxis::atRight}) {
+    QCPAxis* a = rect->axis(type);
+    a->setVisible(true);
+    a->setTickLabels(false);
+    a->setBasePen(pen(QColor(60, 60, 60), 1));
+    a->setTickPen(pen(QColor(60, 60, 60), 1));
+    a->setSubTickPen(pen(QColor(60, 60, 60), 1));
+    a->setTickLengthIn(5);
+    a->setSubTickLengthIn(3);
+    a->grid()->setVisible(false);
+  }
+  // Mirror ranges and ticks onto the frame axes.
+  QObject::connect(rect->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
+                   rect->axis(QCPAxis::atTop), qOverload<const QCPRange&>(&QCPAxis::setRange));
+  QObject::connect(rect->axis(QCPAxis::atLeft), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
+                   rect->axis(QCPAxis::atRight), qOverload<const QCPRange&>(&QCPAxis::setRange));
+  rect->axis(QCPAxis::atTop)->setTicker(rect->axis(QCPAxis::atBottom)->ticker());
+  rect->axis(QCPAxis::atRight)->setTicker(rect->axis(QCPAxis::atLeft)->ticker());
+  return rect;
+}
+
+QCPLegend* new_legend(QCustomPlot& plot) {
+  auto* legend = new QCPLegend;
+  legend->setVisible(true);
+  legend->setFont(QFont(kFontFamily, 10));
+  legend->setBrush(QBrush(QColor(255, 255, 255, 225)));
+  legend->setBorderPen(pen(QColor(170, 170, 170), 1));
+  legend->setIconSize(28, 12);
+  legend->setRowSpacing(0);
+  (void)plot;
+  return legend;
+}
+
+/// A legend inside the axis rect at `alignment`.
+QCPLegend* inset_legend(QCustomPlot& plot, QCPAxisRect* rect, Qt::Alignment alignment) {
+  QCPLegend* legend = new_legend(plot);
+  rect->insetLayout()->addElement(legend, alignment);
+  legend->setLayer("legend");
+  return legend;
+}
+
+QCPGraph* add_graph(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<double>& keys,
+                    const std::vector<double>& values, const QString& name, const QPen& graph_pen,
+                    QCPGraph::LineStyle style = QCPGraph::lsLine) {
+  QCPGraph* graph = plot.addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+  graph->setData(to_qvector(keys), to_qvector(values), true);
+  graph->setName(name);
+  graph->setPen(graph_pen);
+  graph->setLineStyle(style);
+  return graph;
+}
+
+QCPCurve* add_curve(QCPAxisRect* rect, const std::vector<double>& x, const std::vector<double>& y,
+                    const QString& name, const QPen& curve_pen) {
+  auto* curve = new QCPCurve(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+  curve->setData(to_qvector(x), to_qvector(y));
+  curve->setName(name);
+  curve->setPen(curve_pen);
+  return curve;
+}
+
+/// Point markers (no line) as a curve so they can sit in the legend.
+QCPCurve* add_markers(QCPAxisRect* rect, const QVector<double>& x, const QVector<double>& y, const QString& name,
+                      const QCPScatterStyle& scatter) {
+  auto* curve = new QCPCurve(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+  curve->setData(x, y);
+  curve->setName(name);
+  curve->setLineStyle(QCPCurve::lsNone);
+  curve->setScatterStyle(scatter);
+  return curve;
+}
+
+/// An arrow of length `length_m` from (x, y) in direction theta: the heading glyph.
+void add_heading_arrow(QCustomPlot& plot, QCPAxisRect* rect, double x, double y, double theta, double length_m,
+                       const QColor& color) {
+  auto* arrow = new QCPItemLine(&plot);
+  arrow->setClipAxisRect(rect);
+  for (QCPItemPosition* p : {arrow->start, arrow->end}) p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+  arrow->start->setCoords(x, y);
+  arrow->end->setCoords(x + length_m * std::cos(theta), y + length_m * std::sin(theta));
+  arrow->setPen(pen(color, 2.5));
+  arrow->setHead(QCPLineEnding(QCPLineEnding::esSpikeArrow, 14, 18));
+}
+
+/// Grows the box [x_lo, x_hi] x [y_lo, y_hi] to hold the tip of a heading arrow.
+void include_arrow_tip(double& x_lo, double& x_hi, double& y_lo, double& y_hi, double x, double y, double theta,
+                       double length_m) {
+  const double tx = x + 1.15 * length_m * std::cos(theta), ty = y + 1.15 * length_m * std::sin(theta);
+  x_lo = std::min(x_lo, tx);
+  x_hi = std::max(x_hi, tx);
+  y_lo = std::min(y_lo, ty);
+  y_hi = std::max(y_hi, ty);
+}
+
+/// Light vertical lines at each segment start after the first (time plots).
+void add_segment_lines(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<core::SegmentSpan>& segments,
+                       double t0) {
+  for (const auto& segment : segments) {
+    if (segment.t_start_s <= t0 + 1e-9) continue;
+    auto* line = new QCPItemStraightLine(&plot);
+    line->setClipAxisRect(rect);
+    for (QCPItemPosition* p : {line->point1, line->point2}) p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+    line->point1->setCoords(segment.t_start_s, 0.0);
+    line->point2->setCoords(segment.t_start_s, 1.0);
+    line->setPen(pen(kSegmentLineColor, 1, Qt::DashLine));
+    line->setLayer("grid");
+  }
+}
+
+std::pair<double, double> min_max(std::initializer_list<const std::vector<double>*> columns) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (const auto* c : columns) {
+    for (double v : *c) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  if (!(lo <= hi)) return {-1.0, 1.0};
+  return {lo, hi};
+}
+
+/// Value range with 8% headroom; a flat signal gets a visible span around it.
+QCPRange padded_range(std::pair<double, double> mm, double min_span) {
+  double lo = mm.first, hi = mm.second;
+  double span = hi - lo;
+  if (span < min_span) {
+    const double mid = 0.5 * (lo + hi);
+    lo = mid - 0.5 * min_span;
+    hi = mid + 0.5 * min_span;
+    span = min_span;
+  }
+  return QCPRange(lo - 0.08 * span, hi + 0.08 * span);
+}
+
+QCPRange time_range(const std::vector<double>& t) {
+  if (t.empty()) return QCPRange(0, 1);
+  const double t0 = t.front(), t1 = t.back();
+  return t1 > t0 ? QCPRange(t0, t1) : QCPRange(t0, t0 + 1.0);
+}
+
+/// Index of the sample at or after each segment start (segment-start markers on a path).
+std::vector<std::size_t> segment_start_indices(const std::vector<double>& t, const std::vector<core::SegmentSpan>& segments) {
+  std::vector<std::size_t> out;
+  for (const auto& s : segments) {
+    auto it = std::lower_bound(t.begin(), t.end(), s.t_start_s - 1e-9);
+    if (it != t.end()) out.push_back(static_cast<std::size_t>(it - t.begin()));
+  }
+  return out;
+}
+
+/// Stacked time plots: n axis rects sharing one time axis; returns them top to bottom.
+std::vector<QCPAxisRect*> stacked_time_rects(QCustomPlot& plot, QCPLayoutGrid* body,
+                                             const std::vector<QString>& y_labels, const QCPRange& t_range) {
+  auto* group = new QCPMarginGroup(&plot);
+  std::vector<QCPAxisRect*> rects;
+  for (std::size_t i = 0; i < y_labels.size(); ++i) {
+    const bool last = i + 1 == y_labels.size();
+    QCPAxisRect* rect = new_axis_rect(plot, last ? QStringLiteral("t [s]") : QString(), y_labels[i]);
+    rect->setMarginGroup(QCP::msLeft | QCP::msRight, group);
+    if (!last) rect->axis(QCPAxis::atBottom)->setTickLabels(false);
+    rect->axis(QCPAxis::atBottom)->setRange(t_range);
+    body->addElement(static_cast<int>(i), 0, rect);
+    if (!rects.empty()) {
+      // One time axis for all: zooming or panning one moves the others (GUI).
+      QObject::connect(rects.front()->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
+                       rect->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::setRange));
+    }
+    rects.push_back(rect);
+  }
+  body->setRowSpacing(6);
+  return rects;
+}
+
+/// Legend column to the right of an XY axis rect: the legend at the top, a spacer below.
+QCPLegend* side_legend(QCustomPlot& plot, QCPLayoutGrid* body) {
+  auto* column = new QCPLayoutGrid;
+  body->addElement(0, 1, column);
+  body->setColumnStretchFactor(0, 1.0);
+  body->setColumnStretchFactor(1, 0.001);
+  body->setColumnSpacing(4);
+  QCPLegend* legend = new_legend(plot);
+  column->addElement(0, 0, legend);
+  column->addElement(1, 0, new QCPLayoutElement(&plot));
+  column->setRowStretchFactor(0, 0.001);
+  column->setRowStretchFactor(1, 1.0);
+  column->setMargins(QMargins(0, 12, 12, 0));
+  legend->setLayer("legend");
+  return legend;
+}
+
+QCPAxisRect* xy_axis_rect(QCustomPlot& plot, QCPLayoutGrid* body) {
+  QCPAxisRect* rect = new_axis_rect(plot, QStringLiteral("x [m]"), QStringLiteral("y [m]"));
+  body->addElement(0, 0, rect);
+  return rect;
+}
+
+void add_path_markers(QCPAxisRect* rect, QCPLegend* legend, const std::vector<double>& t,
+                      const std::vector<double>& x, const std::vector<double>& y,
+                      const std::vector<core::SegmentSpan>& segments) {
+  QVector<double> sx, sy;
+  for (std::size_t i : segment_start_indices(t, segments)) {
+    if (i == 0) continue;  // the start marker covers it
+    sx.push_back(x[i]);
+    sy.push_back(y[i]);
+  }
+  if (!sx.isEmpty()) {
+    auto* m = add_markers(rect, sx, sy, QStringLiteral("segment start"),
+                          QCPScatterStyle(QCPScatterStyle::ssDisc, kReferenceColor, kReferenceColor, 6));
+    m->addToLegend(legend);
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+RunPlotData make_run_plot_data(const core::RunResult& result, std::string trajectory_name, std::string settings_label) {
+  RunPlotData d;
+  d.trajectory_name = std::move(trajectory_name);
+  d.settings_label = std::move(settings_label);
+  d.segments = result.segments;
+  const std::size_t n = result.samples.size();
+  for (auto* v : {&d.t_s, &d.x_ref_m, &d.y_ref_m, &d.theta_ref_rad, &d.v_ref_mps, &d.omega_ref_radps, &d.x_m,
+                  &d.y_m, &d.theta_rad, &d.x_true_m, &d.y_true_m, &d.theta_true_rad, &d.v_cmd_mps,
+                  &d.omega_cmd_radps, &d.v_meas_mps, &d.omega_meas_radps, &d.e1_m, &d.e2_m, &d.e3_rad}) {
+    v->reserve(n);
+  }
+  for (const core::RunSample& s : result.samples) {
+    d.t_s.push_back(s.reference.t_s);
+    d.x_ref_m.push_back(s.reference.x_m);
+    d.y_ref_m.push_back(s.reference.y_m);
+    d.theta_ref_rad.push_back(s.reference.theta_rad);
+    d.v_ref_mps.push_back(s.reference.v_mps);
+    d.omega_ref_radps.push_back(s.reference.omega_radps);
+    d.x_m.push_back(s.pose.x_m);
+    d.y_m.push_back(s.pose.y_m);
+    d.theta_rad.push_back(s.pose.theta_rad);
+    d.x_true_m.push_back(s.true_pose.x_m);
+    d.y_true_m.push_back(s.true_pose.y_m);
+    d.theta_true_rad.push_back(s.true_pose.theta_rad);
+    d.v_cmd_mps.push_back(s.control.command.v_mps);
+    d.omega_cmd_radps.push_back(s.control.command.omega_radps);
+    d.v_meas_mps.push_back(s.measured.v_mps);
+    d.omega_meas_radps.push_back(s.measured.omega_radps);
+    d.e1_m.push_back(s.control.error.e1_m);
+    d.e2_m.push_back(s.control.error.e2_m);
+    d.e3_rad.push_back(s.control.error.e3_rad);
+    if (std::hypot(s.true_pose.x_m - s.pose.x_m, s.true_pose.y_m - s.pose.y_m) > 1e-9) d.has_distinct_truth = true;
+  }
+  return d;
+}
+
+TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory, const core::DriveGeometry& geometry,
+                                             const core::RobotLimits& limits, std::string settings_label) {
+  TrajectoryPlotData d;
+  d.trajectory_name = trajectory.name;
+  d.settings_label = std::move(settings_label);
+  d.segments = trajectory.segments;
+  d.max_wheel_speed_mps = limits.max_wheel_speed_mps;
+  for (const core::ReferenceSample& s : trajectory.samples) {
+    d.t_s.push_back(s.t_s);
+    d.x_m.push_back(s.x_m);
+    d.y_m.push_back(s.y_m);
+    d.theta_rad.push_back(s.theta_rad);
+    d.v_mps.push_back(s.v_mps);
+    d.omega_radps.push_back(s.omega_radps);
+    const core::WheelSpeeds w =
+        core::wheel_speeds_from_body(core::BodyVelocity{s.v_mps, s.omega_radps}, geometry.wheel_base_m);
+    d.wheel_left_mps.push_back(w.left_mps);
+    d.wheel_right_mps.push_back(w.right_mps);
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_min, double y_max) {
+  QCPAxisRect* rect = plot.axisRect(0);
+  if (rect == nullptr) return;
+  if (!(x_max > x_min)) { x_min -= 0.5; x_max += 0.5; }
+  if (!(y_max > y_min)) { y_min -= 0.5; y_max += 0.5; }
+  const double margin = 0.06 * std::max(x_max - x_min, y_max - y_min);
+  x_min -= margin; x_max += margin; y_min -= margin; y_max += margin;
+  const double cx = 0.5 * (x_min + x_max), cy = 0.5 * (y_min + y_max);
+  plot.setViewport(plot.rect());  // a hidden widget gets no resize event
+  // The tick labels' widths depend on the ranges and move the axis rect's edges: a few passes
+  // converge to a pixel.
+  for (int pass = 0; pass < 4; ++pass) {
+    plot.replot();
+    const double w_px = std::max(1, rect->width());
+    const double h_px = std::max(1, rect->height());
+    const double m_per_px = std::max((x_max - x_min) / w_px, (y_max - y_min) / h_px);
+    rect->axis(QCPAxis::atBottom)->setRange(cx - 0.5 * m_per_px * w_px, cx + 0.5 * m_per_px * w_px);
+    rect->axis(QCPAxis::atLeft)->setRange(cy - 0.5 * m_per_px * h_px, cy + 0.5 * m_per_px * h_px);
+  }
+}
+
+void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
+  QCPLayoutGrid* body = reset_plot(plot, title_text("XY path", data.trajectory_name, data.settings_label));
+  QCPAxisRect* rect = xy_axis_rect(plot, body);
+  QCPLegend* legend = side_legend(plot, body);
+
+  QCPCurve* ref = add_curve(rect, data.x_ref_m, data.y_ref_m, QStringLiteral("reference"),
+                            pen(kReferenceColor, 1.6, Qt::DashLine));
+  ref->addToLegend(legend);
+  QCPCurve* robot = add_curve(rect, data.x_m, data.y_m,
+                              data.has_distinct_truth ? QStringLiteral("robot (odometry)") : QStringLiteral("robot"),
+                              pen(kRobotColor, 2.0));
+  robot->addToLegend(legend);
+  if (data.has_distinct_truth) {
+    QCPCurve* truth = add_curve(rect, data.x_true_m, data.y_true_m, QStringLiteral("robot (true)"),
+                                pen(kTruthColor, 1.4, Qt::DashDotLine));
+    truth->addToLegend(legend);
+  }
+  add_path_markers(rect, legend, data.t_s, data.x_ref_m, data.y_ref_m, data.segments);
+
+  auto [x_lo, x_hi] = min_max({&data.x_ref_m, &data.x_m, &data.x_true_m});
+  auto [y_lo, y_hi] = min_max({&data.y_ref_m, &data.y_m, &data.y_true_m});
+  if (data.size() > 0) {
+    auto* ref_start = add_markers(rect, {data.x_ref_m.front()}, {data.y_ref_m.front()}, QStringLiteral("reference start"),
+                                  QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9));
+    ref_start->addToLegend(legend);
+    auto* robot_start = add_markers(rect, {data.x_m.front()}, {data.y_m.front()}, QStringLiteral("robot start"),
+                                    QCPScatterStyle(QCPScatterStyle::ssCircle, kRobotColor, Qt::white, 10));
+    robot_start->addToLegend(legend);
+    const double length = 0.07 * std::max({x_hi - x_lo, y_hi - y_lo, 0.1});
+    add_heading_arrow(plot, rect, data.x_ref_m.back(), data.y_ref_m.back(), data.theta_ref_rad.back(), length,
+                      kReferenceColor);
+    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length, kRobotColor);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_ref_m.back(), data.y_ref_m.back(), data.theta_ref_rad.back(), length);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
+  }
+  // Legend text for the arrows.
+  auto* note = new QCPTextElement(&plot, QStringLiteral("arrows: heading at the end"), QFont(kFontFamily, 9));
+  note->setTextColor(QColor(90, 90, 90));
+  if (auto* column = qobject_cast<QCPLayoutGrid*>(body->element(0, 1))) {
+    column->insertRow(1);
+    column->addElement(1, 0, note);
+    column->setRowStretchFactor(1, 0.001);
+  }
+  apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
+}
+
+void configure_velocity_plot(QCustomPlot& plot, const RunPlotData& data) {
+  QCPLayoutGrid* body = reset_plot(plot, title_text("Velocities", data.trajectory_name, data.settings_label));
+  const QCPRange tr = time_range(data.t_s);
+  auto rects = stacked_time_rects(plot, body, {QStringLiteral("v [m/s]"), QStringLiteral("\u03c9 [rad/s]")}, tr);
+  struct Row {
+    const std::vector<double>* ref;
+    const std::vector<double>* cmd;
+    const std::vector<double>* meas;
+    const char* sym;
+  };
+  const Row rows[2] = {{&data.v_ref_mps, &data.v_cmd_mps, &data.v_meas_mps, "v"},
+                       {&data.omega_ref_radps, &data.omega_cmd_radps, &data.omega_meas_radps, "\u03c9"}};
+  for (int i = 0; i < 2; ++i) {
+    QCPAxisRect* rect = rects[static_cast<std::size_t>(i)];
+    const QString sym = QString::fromUtf8(rows[i].sym);
+    QCPLegend* legend = inset_legend(plot, rect, Qt::AlignTop | Qt::AlignRight);
+    // Measured: averaged over the interval before each sample (step to the right); commands are
+    // held over the interval after (step to the left).
+    add_graph(plot, rect, data.t_s, *rows[i].meas, "measured " + sym, pen(kMeasuredColor, 3.2), QCPGraph::lsStepRight)
+        ->addToLegend(legend);
+    add_graph(plot, rect, data.t_s, *rows[i].cmd, "commanded " + sym, pen(kCommandColor, 1.4), QCPGraph::lsStepLeft)
+        ->addToLegend(legend);
+    add_graph(plot, rect, data.t_s, *rows[i].ref, "reference " + sym + "\u1d63", pen(kReferenceColor, 1.6, Qt::DashLine),
+              QCPGraph::lsStepLeft)
+        ->addToLegend(legend);
+    rect->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({rows[i].ref, rows[i].cmd, rows[i].meas}), 0.05));
+    add_segment_lines(plot, rect, data.segments, tr.lower);
+  }
+  plot.setViewport(plot.rect());
+  plot.replot();
+}
+
+void configure_error_plot(QCustomPlot& plot, const RunPlotData& data) {
+  QCPLayoutGrid* body = reset_plot(plot, title_text("Tracking error", data.trajectory_name, data.settings_label));
+  const QCPRange tr = time_range(data.t_s);
+  auto rects = stacked_time_rects(plot, body, {QStringLiteral("e\u2081, e\u2082 [m]"), QStringLiteral("e\u2083 [rad]")}, tr);
+  QCPLegend* top = inset_legend(plot, rects[0], Qt::AlignTop | Qt::AlignRight);
+  add_graph(plot, rects[0], data.t_s, data.e1_m, QStringLiteral("e\u2081 (along the robot)"), pen(kE1Color, 1.8))
+      ->addToLegend(top);
+  add_graph(plot, rects[0], data.t_s, data.e2_m, QStringLiteral("e\u2082 (lateral)"), pen(kE2Color, 1.8))
+      ->addToLegend(top);
+  rects[0]->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({&data.e1_m, &data.e2_m}), 0.02));
+  QCPLegend* bottom = inset_legend(plot, rects[1], Qt::AlignTop | Qt::AlignRight);
+  add_graph(plot, rects[1], data.t_s, data.e3_rad, QStringLiteral("e\u2083 (heading)"), pen(kE3Color, 1.8))
+      ->addToLegend(bottom);
+  rects[1]->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({&data.e3_rad}), 0.02));
+  for (QCPAxisRect* rect : rects) add_segment_lines(plot, rect, data.segments, tr.lower);
+  plot.setViewport(plot.rect());
+  plot.replot();
+}
+
+void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& data) {
+  QCPLayoutGrid* body = reset_plot(plot, title_text("Reference path", data.trajectory_name, data.settings_label));
+  QCPAxisRect* rect = xy_axis_rect(plot, body);
+  QCPLegend* legend = side_legend(plot, body);
+  add_curve(rect, data.x_m, data.y_m, QStringLiteral("reference"), pen(kReferenceColor, 1.8))->addToLegend(legend);
+  add_path_markers(rect, legend, data.t_s, data.x_m, data.y_m, data.segments);
+  auto [x_lo, x_hi] = min_max({&data.x_m});
+  auto [y_lo, y_hi] = min_max({&data.y_m});
+  if (data.size() > 0) {
+    add_markers(rect, {data.x_m.front()}, {data.y_m.front()}, QStringLiteral("start"),
+                QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9))
+        ->addToLegend(legend);
+    const double length = 0.07 * std::max({x_hi - x_lo, y_hi - y_lo, 0.1});
+    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length, kRobotColor);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
+  }
+  apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
+}
+
+void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& data) {
+  QCPLayoutGrid* body = reset_plot(plot, title_text("Feedforward", data.trajectory_name, data.settings_label));
+  const QCPRange tr = time_range(data.t_s);
+  auto rects = stacked_time_rects(
+      plot, body, {QStringLiteral("v\u1d63 [m/s]"), QStringLiteral("\u03c9\u1d63 [rad/s]"), QStringLiteral("wheel [m/s]")}, tr);
+  add_graph(plot, rects[0], data.t_s, data.v_mps, QStringLiteral("v\u1d63"), pen(kRobotColor, 1.8), QCPGraph::lsStepLeft);
+  rects[0]->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({&data.v_mps}), 0.05));
+  add_graph(plot, rects[1], data.t_s, data.omega_radps, QStringLiteral("\u03c9\u1d63"), pen(kRobotColor, 1.8),
+            QCPGraph::lsStepLeft);
+  rects[1]->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({&data.omega_radps}), 0.05));
+  QCPLegend* legend = inset_legend(plot, rects[2], Qt::AlignTop | Qt::AlignRight);
+  add_graph(plot, rects[2], data.t_s, data.wheel_left_mps, QStringLiteral("left wheel"), pen(kE2Color, 1.8),
+            QCPGraph::lsStepLeft)
+      ->addToLegend(legend);
+  add_graph(plot, rects[2], data.t_s, data.wheel_right_mps, QStringLiteral("right wheel"), pen(kE3Color, 1.8),
+            QCPGraph::lsStepLeft)
+      ->addToLegend(legend);
+  auto wheel_mm = min_max({&data.wheel_left_mps, &data.wheel_right_mps});
+  if (data.max_wheel_speed_mps > 0 && data.size() > 0) {
+    const double lim = data.max_wheel_speed_mps;
+    const std::vector<double> t2 = {tr.lower, tr.upper};
+    add_graph(plot, rects[2], t2, {lim, lim}, QStringLiteral("limit \u00b1%1 m/s").arg(lim), pen(kLimitColor, 1.2, Qt::DashLine))
+        ->addToLegend(legend);
+    add_graph(plot, rects[2], t2, {-lim, -lim}, QString(), pen(kLimitColor, 1.2, Qt::DashLine));
+    wheel_mm.first = std::min(wheel_mm.first, -lim);
+    wheel_mm.second = std::max(wheel_mm.second, lim);
+  }
+  QCPRange wheel_range = padded_range(wheel_mm, 0.05);
+  wheel_range.upper += 0.3 * wheel_range.size();  // room for the legend above the limit line
+  rects[2]->axis(QCPAxis::atLeft)->setRange(wheel_range);
+  for (QCPAxisRect* rect : rects) add_segment_lines(plot, rect, data.segments, tr.lower);
+  plot.setViewport(plot.rect());
+  plot.replot();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+template <typename Data>
+RenderedImage render(const char* file_name, void (*configure)(QCustomPlot&, const Data&), const Data& data, int w,
+                     int h) {
+  if (w <= 0 || h <= 0) throw std::invalid_argument("plot size must be positive");
+  QCustomPlot plot;
+  plot.resize(w, h);
+  configure(plot, data);
+  const QPixmap pixmap = plot.toPixmap(w, h, 1.0);
+  QByteArray bytes;
+  QBuffer buffer(&bytes);
+  buffer.open(QIODevice::WriteOnly);
+  if (pixmap.isNull() || !pixmap.save(&buffer, "PNG")) {
+    throw std::runtime_error(std::string(file_name) + ": cannot render the plot to PNG");
+  }
+  return {file_name, bytes};
+}
+
+}  // namespace
+
+std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px, int height_px) {
+  std::vector<RenderedImage> out;
+  out.push_back(render("xy.png", &configure_xy_plot, data, width_px, height_px));
+  out.push_back(render("velocities.png", &configure_velocity_plot, data, width_px, height_px));
+  out.push_back(render("errors.png", &configure_error_plot, data, width_px, height_px));
+  return out;
+}
+
+std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px, int height_px) {
+  std::vector<RenderedImage> out;
+  out.push_back(render("reference_xy.png", &configure_reference_xy_plot, data, width_px, height_px));
+  out.push_back(render("feedforward.png", &configure_feedforward_plot, data, width_px, height_px));
+  return out;
+}
+
+std::vector<std::string> write_images(const std::vector<RenderedImage>& images, const std::string& dir) {
+  const QString qdir = QString::fromStdString(dir);
+  if (!QDir().mkpath(qdir)) throw std::runtime_error(dir + ": cannot create the directory");
+  std::vector<std::string> written;
+  for (const RenderedImage& image : images) {
+    const QString path = QDir(qdir).filePath(QString::fromStdString(image.file_name));
+    QSaveFile file(path);
+    if (!file.open(QIODevice::WriteOnly) || file.write(image.png) != image.png.size() || !file.commit()) {
+      throw std::runtime_error(path.toStdString() + ": cannot write: " + file.errorString().toStdString());
+    }
+    written.push_back(path.toStdString());
+  }
+  return written;
+}
+
+std::vector<std::string> write_run_plots(const RunPlotData& data, const std::string& dir, int width_px,
+                                         int height_px) {
+  return write_images(render_run_plots(data, width_px, height_px), dir);
+}
+
+std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir, int width_px,
+                                                int height_px) {
+  return write_images(render_trajectory_plots(data, width_px, height_px), dir);
+}
+
+}  // namespace ts::ui
