@@ -15,17 +15,19 @@ inline constexpr int kTrajectoryVersion = 1;
 
 struct TrajectoryFile {
   std::string path;            // where it was read from
-  std::string name;
+  std::string name;            // "name", or the file's base name when absent
   std::string description;
-  double sample_time_s{0.1};
+  double sample_time_s{0.1};   // the sample time used: the override when given, else the file's
   core::Trajectory trajectory; // sampled at sample_time_s (or the override given to the loader)
 };
 
 /// Reads and samples a trajectory file. sample_time_override_s replaces the file's
-/// sample_time_s when given (and > 0). Throws FormatError.
+/// sample_time_s when given; it must be > 0 and finite (FormatError at "sample time override"
+/// otherwise). Throws FormatError.
 TrajectoryFile load_trajectory_file(const std::string& path, std::optional<double> sample_time_override_s = {});
 
-/// Same, from JSON text (path is used in messages and to resolve a table's relative "file").
+/// Same, from JSON text (path is used in messages, as the default name, and to resolve a table's
+/// relative "file"; with an empty path, relative files are resolved against the current directory).
 TrajectoryFile parse_trajectory_json(const std::string& json_text, const std::string& path,
                                      std::optional<double> sample_time_override_s = {});
 
@@ -34,7 +36,8 @@ TrajectoryFile parse_trajectory_json(const std::string& json_text, const std::st
 core::TableCurve load_table_csv(const std::string& path);
 core::TableCurve parse_table_csv(const std::string& csv_text, const std::string& path);
 
-/// A trajectory straight from a CSV table (the --reference option): forward driving, start at t=0.
+/// A trajectory straight from a CSV table (the --reference option): forward driving, start at t=0,
+/// named after the file's base name. Throws FormatError (also for a non-positive sample time).
 core::Trajectory trajectory_from_table_csv(const std::string& path, double sample_time_s);
 
 }  // namespace ts::formats
