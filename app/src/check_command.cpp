@@ -145,7 +145,8 @@ int run_check(const QStringList& arguments) {
   // Plots first (rendered and written before the report, so a write failure is the only output).
   if (!s.plots_dir.isEmpty()) {
     const std::string label = "Ts = " + format_human(trajectory.sample_time_s) + " s, profile " + profile.name;
-    const auto data = ui::make_trajectory_plot_data(trajectory, profile.geometry, profile.limits, label);
+    auto data = ui::make_trajectory_plot_data(trajectory, profile.geometry, profile.limits, label);
+    data.trajectory_name = stem;  // titles name the file, as simulate's do
     try {
       ui::write_images(ui::render_trajectory_plots(data), s.plots_dir.toStdString());
     } catch (const std::runtime_error& e) {

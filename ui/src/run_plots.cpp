@@ -282,6 +282,17 @@ QCPLegend* side_legend(QCustomPlot& plot, QCPLayoutGrid* body) {
   return legend;
 }
 
+/// A line of grey text under the side legend.
+void add_side_note(QCustomPlot& plot, QCPLayoutGrid* body, const QString& text) {
+  auto* note = new QCPTextElement(&plot, text, QFont(kFontFamily, 9));
+  note->setTextColor(QColor(90, 90, 90));
+  if (auto* column = qobject_cast<QCPLayoutGrid*>(body->element(0, 1))) {
+    column->insertRow(1);
+    column->addElement(1, 0, note);
+    column->setRowStretchFactor(1, 0.001);
+  }
+}
+
 QCPAxisRect* xy_axis_rect(QCustomPlot& plot, QCPLayoutGrid* body) {
   QCPAxisRect* rect = new_axis_rect(plot, QStringLiteral("x [m]"), QStringLiteral("y [m]"));
   body->addElement(0, 0, rect);
@@ -424,14 +435,7 @@ void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
     include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_ref_m.back(), data.y_ref_m.back(), data.theta_ref_rad.back(), length);
     include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
   }
-  // Legend text for the arrows.
-  auto* note = new QCPTextElement(&plot, QStringLiteral("arrows: heading at the end"), QFont(kFontFamily, 9));
-  note->setTextColor(QColor(90, 90, 90));
-  if (auto* column = qobject_cast<QCPLayoutGrid*>(body->element(0, 1))) {
-    column->insertRow(1);
-    column->addElement(1, 0, note);
-    column->setRowStretchFactor(1, 0.001);
-  }
+  add_side_note(plot, body, QStringLiteral("arrows: heading at the end"));
   apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
 }
 
@@ -502,6 +506,7 @@ void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& da
     add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length, kRobotColor);
     include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
   }
+  add_side_note(plot, body, QStringLiteral("arrow: heading at the end"));
   apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
 }
 
