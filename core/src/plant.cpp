@@ -25,7 +25,7 @@ void WheelDrive::reset() {
   speed_radps_ = angle_rad_ = integral_ = filtered_speed_radps_ = prev_error_ = 0.0;
   voltage_v_ = limited_setpoint_radps_ = 0.0;
   last_count_ = 0;
-  saturated_ = false;
+  saturated_ = accel_limited_ = false;
 }
 
 std::int64_t WheelDrive::encoder_count() const {
@@ -40,10 +40,8 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
   double target = std::clamp(setpoint_radps, -max_speed, max_speed);
   if (target != setpoint_radps) saturated_ = true;
   const double delta = target - limited_setpoint_radps_;
-  if (std::abs(delta) > max_delta) {
-    target = limited_setpoint_radps_ + std::copysign(max_delta, delta);
-    saturated_ = true;
-  }
+  accel_limited_ = std::abs(delta) > max_delta;  // a ramp, not a saturation
+  if (accel_limited_) target = limited_setpoint_radps_ + std::copysign(max_delta, delta);
   limited_setpoint_radps_ = target;
 
   // Speed estimate from the encoder: count difference over the period, first-order low-pass.

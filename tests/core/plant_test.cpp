@@ -49,8 +49,13 @@ TEST(WheelDrive, LimitsSpeedAndAccelerationAndFlagsSaturation) {
   WheelDrive wheel(p.driver, p.limits, 0.08, p.counts_per_wheel_rev());
   wheel.reset();
   wheel.step(50.0, 0.001);
-  EXPECT_TRUE(wheel.saturated());
+  EXPECT_TRUE(wheel.saturated());  // above the speed limit
+  EXPECT_TRUE(wheel.accel_limited());
   EXPECT_NEAR(wheel.limited_setpoint_radps(), 0.01, 1e-12);  // 10 rad/s^2 * 1 ms
+  wheel.reset();
+  wheel.step(4.0, 0.001);  // reachable speed, but a ramp: not a saturation
+  EXPECT_FALSE(wheel.saturated());
+  EXPECT_TRUE(wheel.accel_limited());
   for (int i = 0; i < 3000; ++i) wheel.step(50.0, 0.001);
   EXPECT_NEAR(wheel.limited_setpoint_radps(), 5.0, 1e-12);
   EXPECT_NEAR(wheel.speed_radps(), 5.0, 0.05);

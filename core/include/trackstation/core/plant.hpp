@@ -26,7 +26,8 @@ class Plant {
   virtual Pose true_pose() const = 0;
   /// Wheel rim speeds as measured over the last advance() [m/s].
   virtual WheelSpeeds measured_wheel_speeds() const = 0;
-  /// Whether a speed, acceleration or voltage limit was hit during the last advance().
+  /// Whether a wheel-speed or voltage limit was hit during the last advance() (the acceleration
+  /// ramp of the setpoint is normal operation and does not count).
   virtual bool saturated() const = 0;
 };
 
@@ -67,7 +68,10 @@ class WheelDrive {
   double estimated_speed_radps() const { return filtered_speed_radps_; }
   double voltage_v() const { return voltage_v_; }
   double limited_setpoint_radps() const { return limited_setpoint_radps_; }
+  /// Speed limit or voltage saturation in the last step.
   bool saturated() const { return saturated_; }
+  /// The setpoint was rate-limited by the acceleration limit in the last step.
+  bool accel_limited() const { return accel_limited_; }
   /// Encoder count (integer, from the true wheel angle).
   std::int64_t encoder_count() const;
 
@@ -80,6 +84,7 @@ class WheelDrive {
   double voltage_v_{0}, limited_setpoint_radps_{0};
   std::int64_t last_count_{0};
   bool saturated_{false};
+  bool accel_limited_{false};
 };
 
 /// The wheel-level robot: two WheelDrives at the inner rate, slip between rim and ground,
