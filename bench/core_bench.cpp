@@ -23,7 +23,8 @@ void BM_IdealControlStep(benchmark::State& state) {
     benchmark::DoNotOptimize(out);
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_IdealControlStep<FixedGains>)->Name("IdealControlStep/fixed");
 BENCHMARK(BM_IdealControlStep<ScheduledGains>)->Name("IdealControlStep/scheduled");
@@ -54,7 +55,8 @@ void BM_PaperSquareRun(benchmark::State& state) {
     benchmark::DoNotOptimize(r.samples.data());
   }
   state.SetLabel(robot ? "robot plant" : "ideal plant");
-  state.counters["runs_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PaperSquareRun)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 

@@ -8,6 +8,9 @@ bash scripts/install-deps.sh
 export QT_QPA_PLATFORM=offscreen
 export CTEST_OUTPUT_ON_FAILURE=1
 
+echo "== formatting (.clang-format) =="
+bash scripts/check-format.sh
+
 echo "== normal build (build/) =="
 bash scripts/build.sh build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTS_WARNINGS_AS_ERRORS=ON
 ctest --test-dir build --parallel 2 --timeout 600

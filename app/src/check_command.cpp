@@ -36,8 +36,9 @@ CheckSettings parse_settings(const QStringList& arguments) {
   parse_or_throw(parser, arguments);
   const QStringList positional = parser.positionalArguments();
   if (positional.size() != 1) {
-    throw CliError(positional.isEmpty() ? std::string("missing TRAJECTORY (a trajectory JSON file)")
-                                        : "expected one TRAJECTORY, got " + std::to_string(positional.size()));
+    throw CliError(positional.isEmpty()
+                       ? std::string("missing TRAJECTORY (a trajectory JSON file)")
+                       : "expected one TRAJECTORY, got " + std::to_string(positional.size()));
   }
   CheckSettings s;
   s.trajectory_path = positional.front();
@@ -88,7 +89,8 @@ WorstPoint worst_operating_point(const core::Trajectory& trajectory, const core:
   for (const auto& s : trajectory.samples) {
     const auto key = std::make_pair(s.v_mps, s.omega_radps);
     auto it = seen.find(key);
-    if (it == seen.end()) it = seen.emplace(key, core::design_report(mode, s.v_mps, s.omega_radps, max_abs_omega_r)).first;
+    if (it == seen.end())
+      it = seen.emplace(key, core::design_report(mode, s.v_mps, s.omega_radps, max_abs_omega_r)).first;
     if (first || worse(it->second, worst.report)) {
       worst = {s.t_s, it->second};
       first = false;
@@ -103,7 +105,8 @@ std::string complex_text(std::complex<double> z) {
 }
 
 const char* unit_of(core::LimitKind kind) {
-  return kind == core::LimitKind::kLeftWheelAccel || kind == core::LimitKind::kRightWheelAccel ? "m/s^2" : "m/s";
+  return kind == core::LimitKind::kLeftWheelAccel || kind == core::LimitKind::kRightWheelAccel ? "m/s^2"
+                                                                                               : "m/s";
 }
 
 }  // namespace
@@ -119,7 +122,8 @@ void add_check_options(QCommandLineParser& parser) {
       {"ts", "Sample time [s]. Default: the file's sample_time_s, else 0.1.", "SECONDS"},
       {"gains", "Gains for the design report: fixed:K1,K2,K3 or scheduled:ZETA,G. Default fixed:0.8,3.0,0.8.",
        "MODE", kDefaultGains},
-      {"plots", "Write reference_xy.png and feedforward.png into this directory (created if missing).", "DIR"},
+      {"plots", "Write reference_xy.png and feedforward.png into this directory (created if missing).",
+       "DIR"},
   });
 }
 
@@ -127,7 +131,8 @@ int run_check(const QStringList& arguments) {
   const CheckSettings s = parse_settings(arguments);
   core::RobotProfile profile;
   if (!s.profile_path.isEmpty()) {
-    if (!QFileInfo(s.profile_path).isFile()) throw CliError("--profile: " + s.profile_path.toStdString() + ": no such file");
+    if (!QFileInfo(s.profile_path).isFile())
+      throw CliError("--profile: " + s.profile_path.toStdString() + ": no such file");
     profile = formats::load_profile_file(s.profile_path.toStdString());
   }
   if (!QFileInfo(s.trajectory_path).isFile()) {
@@ -135,16 +140,19 @@ int run_check(const QStringList& arguments) {
   }
   const formats::TrajectoryFile file = formats::load_trajectory_file(s.trajectory_path.toStdString(), s.ts_s);
   const core::Trajectory& trajectory = file.trajectory;
-  if (trajectory.samples.empty()) throw CliError(s.trajectory_path.toStdString() + ": the trajectory has no samples");
+  if (trajectory.samples.empty())
+    throw CliError(s.trajectory_path.toStdString() + ": the trajectory has no samples");
 
-  const core::FeasibilityReport report = core::check_feasibility(trajectory, profile.geometry, profile.limits);
+  const core::FeasibilityReport report =
+      core::check_feasibility(trajectory, profile.geometry, profile.limits);
   const core::TrajectorySummary& sum = report.summary;
   const WorstPoint worst = worst_operating_point(trajectory, s.gains, sum.max_abs_omega_radps);
   const std::string stem = file_stem(s.trajectory_path).toStdString();
 
   // Plots first (rendered and written before the report, so a write failure is the only output).
   if (!s.plots_dir.isEmpty()) {
-    const std::string label = "Ts = " + format_human(trajectory.sample_time_s) + " s, profile " + profile.name;
+    const std::string label =
+        "Ts = " + format_human(trajectory.sample_time_s) + " s, profile " + profile.name;
     auto data = ui::make_trajectory_plot_data(trajectory, profile.geometry, profile.limits, label);
     data.trajectory_name = stem;  // titles name the file, as simulate's do
     try {
@@ -158,8 +166,9 @@ int run_check(const QStringList& arguments) {
   auto line = [&out](const std::string& text) { out << QString::fromStdString(text) << "\n"; };
   line("Trajectory " + stem + (file.name.empty() ? "" : " (\"" + file.name + "\")") + ": " +
        s.trajectory_path.toStdString());
-  line("  " + std::to_string(trajectory.samples.size()) + " samples at Ts = " + format_human(trajectory.sample_time_s) +
-       " s, duration " + format_human(sum.duration_s) + " s, path length " + format_human(sum.path_length_m) + " m, " +
+  line("  " + std::to_string(trajectory.samples.size()) +
+       " samples at Ts = " + format_human(trajectory.sample_time_s) + " s, duration " +
+       format_human(sum.duration_s) + " s, path length " + format_human(sum.path_length_m) + " m, " +
        std::to_string(trajectory.segments.size()) + " segment(s)");
   line("  max |v_r| " + format_human(sum.max_abs_v_mps) + " m/s, max |omega_r| " +
        format_human(sum.max_abs_omega_radps) + " rad/s");
@@ -179,7 +188,8 @@ int run_check(const QStringList& arguments) {
   }
   if (!report.heading_jumps.empty()) {
     line("Notes: " + std::to_string(report.heading_jumps.size()) +
-         " instantaneous heading jump(s); the feedforward does not turn the robot there, the feedback has to:");
+         " instantaneous heading jump(s); the feedforward does not turn the robot there, the feedback has "
+         "to:");
     for (const core::HeadingJump& j : report.heading_jumps) {
       line("  t = " + format_human(j.t_s) + " s: " + (j.delta_rad >= 0 ? "+" : "") +
            format_human(core::rad_to_deg(j.delta_rad)) + " deg (" + format_human(j.delta_rad) + " rad)");
@@ -187,16 +197,18 @@ int run_check(const QStringList& arguments) {
   }
 
   const core::GainDesignReport& g = worst.report;
-  line("Gain design (" + describe_gains(s.gains) + ") at the worst operating point, t = " + format_human(worst.t_s) +
-       " s: v_r = " + format_human(g.v_r_mps) + " m/s, omega_r = " + format_human(g.omega_r_radps) + " rad/s");
-  line("  gains k1 = " + format_human(g.gains.k1) + ", k2 = " + format_human(g.gains.k2) + ", k3 = " +
-       format_human(g.gains.k3) + "; controllability rank " + std::to_string(g.controllability_rank) + " of 3");
+  line("Gain design (" + describe_gains(s.gains) + ") at the worst operating point, t = " +
+       format_human(worst.t_s) + " s: v_r = " + format_human(g.v_r_mps) +
+       " m/s, omega_r = " + format_human(g.omega_r_radps) + " rad/s");
+  line("  gains k1 = " + format_human(g.gains.k1) + ", k2 = " + format_human(g.gains.k2) +
+       ", k3 = " + format_human(g.gains.k3) + "; controllability rank " +
+       std::to_string(g.controllability_rank) + " of 3");
   line("  closed-loop poles " + complex_text(g.poles[0]) + ", " + complex_text(g.poles[1]) + ", " +
        complex_text(g.poles[2]) + ": " + (g.stable ? "stable" : "NOT asymptotically stable") +
        " (slowest decay rate " + format_human(-max_real_part(g)) + " 1/s, smallest damping ratio " +
        format_human(min_damping(g), 3) + ")");
-  line("  wn = " + format_human(g.wn_radps) + " rad/s " + (g.wn_covers_omega_r ? ">=" : "<") + " max |omega_r| = " +
-       format_human(g.max_abs_omega_r_radps) + " rad/s" +
+  line("  wn = " + format_human(g.wn_radps) + " rad/s " + (g.wn_covers_omega_r ? ">=" : "<") +
+       " max |omega_r| = " + format_human(g.max_abs_omega_r_radps) + " rad/s" +
        (g.wn_covers_omega_r ? "" : " (Section IV asks for wn >= max |omega_r|)"));
   line(std::string("Verdict: ") + (report.feasible() ? "feasible" : "not feasible"));
   return report.feasible() ? kExitOk : kExitInfeasible;

@@ -1,8 +1,8 @@
 #include "cli_common.hpp"
 
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <system_error>
 
@@ -14,7 +14,9 @@
 namespace ts::app {
 namespace {
 
-std::string quote(const QString& text) { return "'" + text.toStdString() + "'"; }
+std::string quote(const QString& text) {
+  return "'" + text.toStdString() + "'";
+}
 
 /// A finite double from the whole of `text` (no locale, no trailing junk).
 std::optional<double> to_double(const QString& text) {
@@ -44,7 +46,8 @@ std::optional<std::vector<double>> number_list(const QString& text, int count) {
 }  // namespace
 
 core::GainMode parse_gains(const QString& option, const QString& text) {
-  const std::string expected = "--" + option.toStdString() + ": expected fixed:K1,K2,K3 or scheduled:ZETA,G, got ";
+  const std::string expected =
+      "--" + option.toStdString() + ": expected fixed:K1,K2,K3 or scheduled:ZETA,G, got ";
   if (text.startsWith("fixed:")) {
     const auto v = number_list(text.mid(6), 3);
     if (!v) throw CliError(expected + quote(text));
@@ -63,7 +66,9 @@ core::GainMode parse_gains(const QString& option, const QString& text) {
 
 core::Pose parse_pose(const QString& option, const QString& text) {
   const auto v = number_list(text, 3);
-  if (!v) throw CliError("--" + option.toStdString() + ": expected X,Y,THETA (metres, radians), got " + quote(text));
+  if (!v)
+    throw CliError("--" + option.toStdString() + ": expected X,Y,THETA (metres, radians), got " +
+                   quote(text));
   return {(*v)[0], (*v)[1], (*v)[2]};
 }
 
@@ -146,11 +151,21 @@ std::string json_escape(std::string_view text) {
   std::string out = "\"";
   for (const char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -260,7 +275,8 @@ JsonWriter& JsonWriter::null() {
 void check_output_file(const QString& option, const QString& path) {
   const QFileInfo info(path);
   if (path.isEmpty()) throw CliError("--" + option.toStdString() + ": empty path");
-  if (info.isDir()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is a directory");
+  if (info.isDir())
+    throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is a directory");
   const QFileInfo parent(info.absolutePath());
   if (!parent.isDir()) {
     throw CliError("--" + option.toStdString() + ": " + path.toStdString() + ": directory " +
@@ -276,8 +292,10 @@ void check_output_dir(const QString& option, const QString& path) {
   if (path.isEmpty()) throw CliError("--" + option.toStdString() + ": empty path");
   QFileInfo info(QFileInfo(path).absoluteFilePath());
   if (info.exists()) {
-    if (!info.isDir()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not a directory");
-    if (!info.isWritable()) throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not writable");
+    if (!info.isDir())
+      throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not a directory");
+    if (!info.isWritable())
+      throw CliError("--" + option.toStdString() + ": " + path.toStdString() + " is not writable");
     return;
   }
   // The nearest existing ancestor decides whether the directory can be created.
@@ -301,6 +319,8 @@ void write_file_atomically(const QString& path, const QByteArray& bytes) {
   }
 }
 
-QString file_stem(const QString& path) { return QFileInfo(path).completeBaseName(); }
+QString file_stem(const QString& path) {
+  return QFileInfo(path).completeBaseName();
+}
 
 }  // namespace ts::app

@@ -48,8 +48,11 @@ QString general_help() {
       "Usage: trackstation COMMAND [options]\n"
       "TrackStation: trajectory tracking for a differential-drive robot.\n\n"
       "Commands:\n");
-  for (const Command& c : kCommands) text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -10).arg(QLatin1String(c.summary));
-  text += QStringLiteral("  %1  %2\n\n").arg(QStringLiteral("help"), -10).arg("show a command's options: trackstation help COMMAND");
+  for (const Command& c : kCommands)
+    text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -10).arg(QLatin1String(c.summary));
+  text += QStringLiteral("  %1  %2\n\n")
+              .arg(QStringLiteral("help"), -10)
+              .arg("show a command's options: trackstation help COMMAND");
   text += QStringLiteral(
       "Options:\n"
       "  -h, --help     Displays help.\n"
@@ -77,7 +80,8 @@ void print_error(const QString& who, const std::string& message) {
 /// carries the one-line error contract); everything else goes to Qt's default handler.
 QtMessageHandler g_default_handler = nullptr;
 void message_handler(QtMsgType type, const QMessageLogContext& context, const QString& message) {
-  if (type != QtCriticalMsg && type != QtFatalMsg && message.contains(QLatin1String("XDG_RUNTIME_DIR"))) return;
+  if (type != QtCriticalMsg && type != QtFatalMsg && message.contains(QLatin1String("XDG_RUNTIME_DIR")))
+    return;
   if (g_default_handler != nullptr) g_default_handler(type, context, message);
 }
 

@@ -53,14 +53,17 @@ SimulateSettings parse_settings(const QStringList& arguments) {
   if (positional.size() == 1 && has_reference) {
     throw CliError("give either TRAJECTORY or --reference FILE.csv, not both");
   }
-  if (positional.isEmpty() && !has_reference) throw CliError("missing TRAJECTORY (a trajectory JSON file) or --reference FILE.csv");
+  if (positional.isEmpty() && !has_reference)
+    throw CliError("missing TRAJECTORY (a trajectory JSON file) or --reference FILE.csv");
   s.from_csv = has_reference;
   s.trajectory_path = has_reference ? parser.value("reference") : positional.front();
 
   s.plant = parse_choice("plant", parser.value("plant"), {"ideal", "robot"});
   if (parser.isSet("integrator")) {
     const QString integrator = parse_choice("integrator", parser.value("integrator"), {"exact", "euler"});
-    if (s.plant != "ideal") throw CliError("--integrator: applies to the ideal plant only (got --plant " + s.plant.toStdString() + ")");
+    if (s.plant != "ideal")
+      throw CliError("--integrator: applies to the ideal plant only (got --plant " + s.plant.toStdString() +
+                     ")");
     s.integrator = integrator == "euler" ? core::Integrator::kEuler : core::Integrator::kExact;
   }
   s.gains = parse_gains("gains", parser.value("gains"));
@@ -112,13 +115,32 @@ QByteArray run_csv(const core::RunResult& result) {
   out += '\n';
   out.reserve(result.samples.size() * 27 * 24);
   for (const core::RunSample& s : result.samples) {
-    const double row[] = {s.reference.t_s, s.reference.x_m, s.reference.y_m, s.reference.theta_rad,
-                          s.reference.v_mps, s.reference.omega_radps, s.pose.x_m, s.pose.y_m, s.pose.theta_rad,
-                          s.control.command.v_mps, s.control.command.omega_radps, s.control.error.e1_m,
-                          s.control.error.e2_m, s.control.error.e3_rad, s.measured.v_mps, s.measured.omega_radps,
-                          s.wheel_command.left_mps, s.wheel_command.right_mps, s.wheel_measured.left_mps,
-                          s.wheel_measured.right_mps, s.true_pose.x_m, s.true_pose.y_m, s.true_pose.theta_rad,
-                          s.control.gains.k1, s.control.gains.k2, s.control.gains.k3};
+    const double row[] = {s.reference.t_s,
+                          s.reference.x_m,
+                          s.reference.y_m,
+                          s.reference.theta_rad,
+                          s.reference.v_mps,
+                          s.reference.omega_radps,
+                          s.pose.x_m,
+                          s.pose.y_m,
+                          s.pose.theta_rad,
+                          s.control.command.v_mps,
+                          s.control.command.omega_radps,
+                          s.control.error.e1_m,
+                          s.control.error.e2_m,
+                          s.control.error.e3_rad,
+                          s.measured.v_mps,
+                          s.measured.omega_radps,
+                          s.wheel_command.left_mps,
+                          s.wheel_command.right_mps,
+                          s.wheel_measured.left_mps,
+                          s.wheel_measured.right_mps,
+                          s.true_pose.x_m,
+                          s.true_pose.y_m,
+                          s.true_pose.theta_rad,
+                          s.control.gains.k1,
+                          s.control.gains.k2,
+                          s.control.gains.k3};
     for (double v : row) {
       out += format_g17(v);
       out += ',';
@@ -150,9 +172,9 @@ void write_segment_metrics(JsonWriter& j, const core::SegmentMetrics& m) {
   j.end_object();
 }
 
-QByteArray metrics_json(const SimulateSettings& s, const std::string& trajectory_name, const std::string& profile_name,
-                        double ts_s, const core::Pose& initial, const core::MetricsOptions& options,
-                        const core::RunMetrics& metrics) {
+QByteArray metrics_json(const SimulateSettings& s, const std::string& trajectory_name,
+                        const std::string& profile_name, double ts_s, const core::Pose& initial,
+                        const core::MetricsOptions& options, const core::RunMetrics& metrics) {
   JsonWriter j;
   j.begin_object();
   j.key("format").value("trackstation.metrics");
@@ -209,16 +231,19 @@ QByteArray metrics_json(const SimulateSettings& s, const std::string& trajectory
 std::string summary(const SimulateSettings& s, const std::string& name, const core::Trajectory& trajectory,
                     const core::Pose& initial, const core::SegmentMetrics& m) {
   std::string text = name + ": " + format_human(trajectory.duration_s()) + " s (" +
-                     std::to_string(trajectory.samples.size()) + " samples at Ts = " +
-                     format_human(trajectory.sample_time_s) + " s) on the " + plant_label(s);
+                     std::to_string(trajectory.samples.size()) +
+                     " samples at Ts = " + format_human(trajectory.sample_time_s) + " s) on the " +
+                     plant_label(s);
   if (s.plant == "robot") text += " (seed " + std::to_string(s.seed) + ")";
   text += ", " + describe_gains(s.gains) + ", robot from " + pose_text(initial) + ". ";
   text += "Position error RMS " + format_human(m.rms_position_error_m) + " m, max " +
           format_human(m.max_position_error_m) + " m; final " + format_human(m.final_position_error_m) +
           " m and |e3| " + format_human(m.final_abs_e3_rad) + " rad; ";
-  text += m.settling_time_s ? "settled after " + format_human(*m.settling_time_s) + " s. " : std::string("never settled. ");
-  text += "Max |v| " + format_human(m.max_abs_v_mps) + " m/s, max |omega| " + format_human(m.max_abs_omega_radps) +
-          " rad/s, max |wheel command| " + format_human(m.max_abs_wheel_command_mps) + " m/s, saturated for " +
+  text += m.settling_time_s ? "settled after " + format_human(*m.settling_time_s) + " s. "
+                            : std::string("never settled. ");
+  text += "Max |v| " + format_human(m.max_abs_v_mps) + " m/s, max |omega| " +
+          format_human(m.max_abs_omega_radps) + " rad/s, max |wheel command| " +
+          format_human(m.max_abs_wheel_command_mps) + " m/s, saturated for " +
           format_human(m.saturated_time_s) + " s.";
   return text;
 }
@@ -228,25 +253,27 @@ std::string summary(const SimulateSettings& s, const std::string& name, const co
 void add_simulate_options(QCommandLineParser& parser) {
   parser.setApplicationDescription(
       "Runs the paper's tracking controller in closed loop on a simulated plant and reports the errors.");
-  parser.addPositionalArgument("TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md). Omit with --reference.",
-                               "[TRAJECTORY]");
+  parser.addPositionalArgument(
+      "TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md). Omit with --reference.", "[TRAJECTORY]");
   parser.addHelpOption();
   parser.addOptions({
-      {"plant", "Simulated plant: ideal (Eq. 6) or robot (wheel-level, odometry). Default ideal.", "ideal|robot",
-       "ideal"},
-      {"integrator", "Ideal plant only: exact (arc) or euler integration of Eq. 6. Default exact.", "exact|euler",
-       "exact"},
-      {"gains",
-       "fixed:K1,K2,K3 or scheduled:ZETA,G (Eqs. 21-22). Default fixed:0.8,3.0,0.8 (Table 1).", "MODE", kDefaultGains},
+      {"plant", "Simulated plant: ideal (Eq. 6) or robot (wheel-level, odometry). Default ideal.",
+       "ideal|robot", "ideal"},
+      {"integrator", "Ideal plant only: exact (arc) or euler integration of Eq. 6. Default exact.",
+       "exact|euler", "exact"},
+      {"gains", "fixed:K1,K2,K3 or scheduled:ZETA,G (Eqs. 21-22). Default fixed:0.8,3.0,0.8 (Table 1).",
+       "MODE", kDefaultGains},
       {"ts", "Control sample time [s]. Default: the file's sample_time_s, else 0.1.", "SECONDS"},
-      {"initial", "Robot start pose [m, m, rad]. Default: the file's robot_initial, else the reference's first pose.",
+      {"initial",
+       "Robot start pose [m, m, rad]. Default: the file's robot_initial, else the reference's first pose.",
        "X,Y,THETA"},
       {"reference", "Sampled reference table (CSV t,x,y[,dx,dy,ddx,ddy]) instead of TRAJECTORY.", "FILE.csv"},
       {"profile", "Robot profile (JSON, docs/robot-profile.md). Default: the built-in paper robot.", "FILE"},
       {"seed", "Seed of the robot plant's noise. Default 1.", "N", "1"},
       {"csv", "Write one row per control sample to this CSV file.", "OUT.csv"},
       {"metrics", "Write run and per-segment metrics to this JSON file.", "OUT.json"},
-      {"plots", "Write xy.png, velocities.png and errors.png into this directory (created if missing).", "DIR"},
+      {"plots", "Write xy.png, velocities.png and errors.png into this directory (created if missing).",
+       "DIR"},
       {"quiet", "No summary on stdout."},
   });
 }
@@ -269,9 +296,11 @@ int run_simulate(const QStringList& arguments) {
     require_file("TRAJECTORY", s.trajectory_path);
     trajectory = formats::load_trajectory_file(s.trajectory_path.toStdString(), s.ts_s).trajectory;
   }
-  if (trajectory.samples.empty()) throw CliError(s.trajectory_path.toStdString() + ": the trajectory has no samples");
+  if (trajectory.samples.empty())
+    throw CliError(s.trajectory_path.toStdString() + ": the trajectory has no samples");
   const double ts_s = trajectory.sample_time_s;
-  const core::Pose initial = s.initial ? *s.initial : trajectory.robot_initial.value_or(trajectory.samples.front().pose());
+  const core::Pose initial =
+      s.initial ? *s.initial : trajectory.robot_initial.value_or(trajectory.samples.front().pose());
 
   // The run.
   core::LinearTrackingController controller(s.gains);
@@ -281,14 +310,16 @@ int run_simulate(const QStringList& arguments) {
   } else {
     plant = std::make_unique<core::IdealPlant>(profile.geometry, s.integrator);
   }
-  const core::RunResult result = core::run_closed_loop(trajectory, controller, *plant, initial, profile.geometry);
+  const core::RunResult result =
+      core::run_closed_loop(trajectory, controller, *plant, initial, profile.geometry);
   const core::MetricsOptions metrics_options;
   const core::RunMetrics metrics = core::compute_metrics(result, ts_s, profile.limits, metrics_options);
 
   // Outputs, rendered before anything is written.
   QByteArray csv, json;
   if (!s.csv_path.isEmpty()) csv = run_csv(result);
-  if (!s.metrics_path.isEmpty()) json = metrics_json(s, name, profile.name, ts_s, initial, metrics_options, metrics);
+  if (!s.metrics_path.isEmpty())
+    json = metrics_json(s, name, profile.name, ts_s, initial, metrics_options, metrics);
   std::vector<ui::RenderedImage> images;
   if (!s.plots_dir.isEmpty()) {
     const std::string label = plant_label(s) + ", " + gains_kind(s.gains);

@@ -10,7 +10,8 @@
 namespace ts::core {
 namespace {
 void require_positive(double value, const char* what) {
-  if (!std::isfinite(value) || value <= 0.0) throw std::invalid_argument(std::string(what) + " must be a finite number > 0");
+  if (!std::isfinite(value) || value <= 0.0)
+    throw std::invalid_argument(std::string(what) + " must be a finite number > 0");
 }
 void require_finite(double value, const char* what) {
   if (!std::isfinite(value)) throw std::invalid_argument(std::string(what) + " is not a finite number");
@@ -33,10 +34,13 @@ CircleCurve::CircleCurve(double cx_m, double cy_m, double radius_m, double rate_
 CurvePoint CircleCurve::evaluate(double t_s) const {
   const double a = phase_ + rate_ * t_s;
   const double c = std::cos(a), s = std::sin(a);
-  return {cx_ + r_ * c, cy_ + r_ * s, -r_ * rate_ * s, r_ * rate_ * c, -r_ * rate_ * rate_ * c, -r_ * rate_ * rate_ * s};
+  return {cx_ + r_ * c,           cy_ + r_ * s, -r_ * rate_ * s, r_ * rate_ * c, -r_ * rate_ * rate_ * c,
+          -r_ * rate_ * rate_ * s};
 }
 
-std::string CircleCurve::describe() const { return "circle"; }
+std::string CircleCurve::describe() const {
+  return "circle";
+}
 
 // ---------------------------------------------------------------------------------------------
 LissajousCurve::LissajousCurve(double cx_m, double cy_m, double ax_m, double ay_m, double fx_radps,
@@ -50,11 +54,13 @@ LissajousCurve::LissajousCurve(double cx_m, double cy_m, double ax_m, double ay_
 CurvePoint LissajousCurve::evaluate(double t_s) const {
   const double sx = std::sin(fx_ * t_s), cxv = std::cos(fx_ * t_s);
   const double sy = std::sin(fy_ * t_s), cyv = std::cos(fy_ * t_s);
-  return {cx_ + ax_ * sx, cy_ + ay_ * sy,           ax_ * fx_ * cxv,
+  return {cx_ + ax_ * sx,  cy_ + ay_ * sy,        ax_ * fx_ * cxv,
           ay_ * fy_ * cyv, -ax_ * fx_ * fx_ * sx, -ay_ * fy_ * fy_ * sy};
 }
 
-std::string LissajousCurve::describe() const { return "lissajous"; }
+std::string LissajousCurve::describe() const {
+  return "lissajous";
+}
 
 // ---------------------------------------------------------------------------------------------
 struct ExpressionCurve::Impl {
@@ -72,7 +78,8 @@ void define(mu::Parser& parser, const std::string& text, double* t, const char* 
     parser.Eval();  // compiles; reports syntax errors and unknown names now
   } catch (const mu::Parser::exception_type& e) {
     std::ostringstream msg;
-    msg << which << " expression '" << text << "': " << e.GetMsg() << " (at character " << (e.GetPos() + 1) << ")";
+    msg << which << " expression '" << text << "': " << e.GetMsg() << " (at character " << (e.GetPos() + 1)
+        << ")";
     throw std::invalid_argument(msg.str());
   }
 }
@@ -83,7 +90,8 @@ ExpressionCurve::ExpressionCurve(std::string x_expression, std::string y_express
     : impl_(std::make_unique<Impl>()), t0_(t_start_s), t1_(t_end_s) {
   require_finite(t_start_s, "expression t_start_s");
   require_finite(t_end_s, "expression t_end_s");
-  if (!(t_end_s > t_start_s)) throw std::invalid_argument("expression t_end_s must be greater than t_start_s");
+  if (!(t_end_s > t_start_s))
+    throw std::invalid_argument("expression t_end_s must be greater than t_start_s");
   impl_->x_text = std::move(x_expression);
   impl_->y_text = std::move(y_expression);
   define(impl_->x, impl_->x_text, &impl_->t, "x");
@@ -107,11 +115,15 @@ CurvePoint ExpressionCurve::evaluate(double t_s) const {
     fy[i] = impl_->y.Eval();
   }
   auto d1 = [h](const double* f) { return (-f[4] + 8.0 * f[3] - 8.0 * f[1] + f[0]) / (12.0 * h); };
-  auto d2 = [h](const double* f) { return (-f[4] + 16.0 * f[3] - 30.0 * f[2] + 16.0 * f[1] - f[0]) / (12.0 * h * h); };
+  auto d2 = [h](const double* f) {
+    return (-f[4] + 16.0 * f[3] - 30.0 * f[2] + 16.0 * f[1] - f[0]) / (12.0 * h * h);
+  };
   return {fx[2], fy[2], d1(fx), d1(fy), d2(fx), d2(fy)};
 }
 
-std::string ExpressionCurve::describe() const { return "expression"; }
+std::string ExpressionCurve::describe() const {
+  return "expression";
+}
 
 // ---------------------------------------------------------------------------------------------
 namespace {
@@ -162,7 +174,8 @@ TableCurve::TableCurve(std::vector<TableRow> rows, bool has_derivatives)
 
 CurvePoint TableCurve::evaluate(double t_s) const {
   const double t = std::clamp(t_s, rows_.front().t_s, rows_.back().t_s);
-  auto it = std::upper_bound(rows_.begin(), rows_.end(), t, [](double v, const TableRow& r) { return v < r.t_s; });
+  auto it =
+      std::upper_bound(rows_.begin(), rows_.end(), t, [](double v, const TableRow& r) { return v < r.t_s; });
   std::size_t i = static_cast<std::size_t>(std::distance(rows_.begin(), it));
   i = std::clamp<std::size_t>(i == 0 ? 0 : i - 1, 0, rows_.size() - 2);
   const TableRow& p0 = rows_[i];
@@ -193,16 +206,20 @@ CurvePoint TableCurve::evaluate(double t_s) const {
   const double ddH0 = -60 * s + 180 * s2 - 120 * s3, ddH1 = -36 * s + 96 * s2 - 60 * s3;
   const double ddH2 = 0.5 * (2 - 18 * s + 36 * s2 - 20 * s3), ddH3 = 0.5 * (6 * s - 24 * s2 + 20 * s3);
   const double ddH4 = -24 * s + 84 * s2 - 60 * s3, ddH5 = 60 * s - 180 * s2 + 120 * s3;
-  auto eval = [&](double f0, double d0, double a0, double f1, double d1, double a1, double& f, double& df, double& ddf) {
+  auto eval = [&](double f0, double d0, double a0, double f1, double d1, double a1, double& f, double& df,
+                  double& ddf) {
     f = H0 * f0 + H1 * h * d0 + H2 * h * h * a0 + H3 * h * h * a1 + H4 * h * d1 + H5 * f1;
     df = (dH0 * f0 + dH1 * h * d0 + dH2 * h * h * a0 + dH3 * h * h * a1 + dH4 * h * d1 + dH5 * f1) / h;
-    ddf = (ddH0 * f0 + ddH1 * h * d0 + ddH2 * h * h * a0 + ddH3 * h * h * a1 + ddH4 * h * d1 + ddH5 * f1) / (h * h);
+    ddf = (ddH0 * f0 + ddH1 * h * d0 + ddH2 * h * h * a0 + ddH3 * h * h * a1 + ddH4 * h * d1 + ddH5 * f1) /
+          (h * h);
   };
   eval(p0.x_m, p0.dx_mps, p0.ddx_mps2, p1.x_m, p1.dx_mps, p1.ddx_mps2, out.x_m, out.dx_mps, out.ddx_mps2);
   eval(p0.y_m, p0.dy_mps, p0.ddy_mps2, p1.y_m, p1.dy_mps, p1.ddy_mps2, out.y_m, out.dy_mps, out.ddy_mps2);
   return out;
 }
 
-std::string TableCurve::describe() const { return "table"; }
+std::string TableCurve::describe() const {
+  return "table";
+}
 
 }  // namespace ts::core

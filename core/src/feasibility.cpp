@@ -8,10 +8,14 @@ namespace ts::core {
 
 const char* to_string(LimitKind kind) {
   switch (kind) {
-    case LimitKind::kLeftWheelSpeed: return "left wheel speed";
-    case LimitKind::kRightWheelSpeed: return "right wheel speed";
-    case LimitKind::kLeftWheelAccel: return "left wheel acceleration";
-    case LimitKind::kRightWheelAccel: return "right wheel acceleration";
+    case LimitKind::kLeftWheelSpeed:
+      return "left wheel speed";
+    case LimitKind::kRightWheelSpeed:
+      return "right wheel speed";
+    case LimitKind::kLeftWheelAccel:
+      return "left wheel acceleration";
+    case LimitKind::kRightWheelAccel:
+      return "right wheel acceleration";
   }
   return "?";
 }
@@ -54,9 +58,11 @@ FeasibilityReport check_feasibility(const Trajectory& trajectory, const DriveGeo
   IntervalCollector ra(LimitKind::kRightWheelAccel, limits.max_wheel_accel_mps2);
   std::vector<Violation> speed, accel;
   for (std::size_t k = 0; k < s.size(); ++k) {
-    const WheelSpeeds w = wheel_speeds_from_body(BodyVelocity{s[k].v_mps, s[k].omega_radps}, geometry.wheel_base_m);
+    const WheelSpeeds w =
+        wheel_speeds_from_body(BodyVelocity{s[k].v_mps, s[k].omega_radps}, geometry.wheel_base_m);
     report.summary.max_abs_v_mps = std::max(report.summary.max_abs_v_mps, std::abs(s[k].v_mps));
-    report.summary.max_abs_omega_radps = std::max(report.summary.max_abs_omega_radps, std::abs(s[k].omega_radps));
+    report.summary.max_abs_omega_radps =
+        std::max(report.summary.max_abs_omega_radps, std::abs(s[k].omega_radps));
     report.summary.max_abs_wheel_speed_mps =
         std::max({report.summary.max_abs_wheel_speed_mps, std::abs(w.left_mps), std::abs(w.right_mps)});
     ls.add(s[k].t_s, s[k].t_s, w.left_mps, speed);

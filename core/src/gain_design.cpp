@@ -7,7 +7,7 @@ namespace ts::core {
 
 LinearErrorModel linearised_error_model(double v_r_mps, double omega_r_radps) {
   LinearErrorModel m;
-  m.A << 0.0, omega_r_radps, 0.0,  //
+  m.A << 0.0, omega_r_radps, 0.0,    //
       -omega_r_radps, 0.0, v_r_mps,  //
       0.0, 0.0, 0.0;
   m.B << 1.0, 0.0,  //

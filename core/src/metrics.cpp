@@ -71,13 +71,17 @@ RunMetrics compute_metrics(const RunResult& result, double sample_time_s, const 
     std::size_t begin = n, end = n;
     for (std::size_t i = 0; i < n; ++i) {
       const double t = result.samples[i].reference.t_s;
-      const bool inside = t >= span.t_start_s - tol && (last ? t <= span.t_end_s + tol : t < span.t_end_s - tol);
+      const bool inside =
+          t >= span.t_start_s - tol && (last ? t <= span.t_end_s + tol : t < span.t_end_s - tol);
       if (inside && begin == n) begin = i;
-      if (!inside && begin != n) { end = i; break; }
+      if (!inside && begin != n) {
+        end = i;
+        break;
+      }
     }
     if (begin == n) begin = end = n;
-    out.segments.push_back(measure(result, begin, end, span.label, span.t_start_s, span.t_end_s, sample_time_s,
-                                   limits, options));
+    out.segments.push_back(measure(result, begin, end, span.label, span.t_start_s, span.t_end_s,
+                                   sample_time_s, limits, options));
   }
   return out;
 }

@@ -12,14 +12,18 @@ void IdealPlant::reset(const Pose& pose) {
 }
 
 void IdealPlant::advance(const BodyVelocity& command, double dt_s) {
-  pose_ = integrator_ == Integrator::kExact ? integrate_exact(pose_, command, dt_s) : integrate_euler(pose_, command, dt_s);
+  pose_ = integrator_ == Integrator::kExact ? integrate_exact(pose_, command, dt_s)
+                                            : integrate_euler(pose_, command, dt_s);
   wheels_ = wheel_speeds_from_body(command, geometry_.wheel_base_m);
 }
 
 // ---------------------------------------------------------------------------------------------
 WheelDrive::WheelDrive(const MotorDriverParams& driver, const RobotLimits& limits, double wheel_radius_m,
                        double counts_per_wheel_rev)
-    : driver_(driver), limits_(limits), wheel_radius_m_(wheel_radius_m), counts_per_wheel_rev_(counts_per_wheel_rev) {}
+    : driver_(driver),
+      limits_(limits),
+      wheel_radius_m_(wheel_radius_m),
+      counts_per_wheel_rev_(counts_per_wheel_rev) {}
 
 void WheelDrive::reset() {
   speed_radps_ = angle_rad_ = integral_ = filtered_speed_radps_ = prev_error_ = 0.0;
@@ -46,7 +50,8 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
 
   // Speed estimate from the encoder: count difference over the period, first-order low-pass.
   const std::int64_t count = encoder_count();
-  const double raw = static_cast<double>(count - last_count_) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
+  const double raw =
+      static_cast<double>(count - last_count_) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
   last_count_ = count;
   const double tau_f = driver_.speed_filter_time_constant_s;
   const double alpha = tau_f > 0.0 ? 1.0 - std::exp(-dt_s / tau_f) : 1.0;
@@ -128,7 +133,8 @@ void RobotPlant::advance(const BodyVelocity& command, double dt_s) {
     truth_ = integrate_exact(truth_, BodyVelocity{(dl + dr) / 2.0, (dr - dl) / g.wheel_base_m}, 1.0);
     // Odometry from the encoders, at the inner rate (the encoder task of the firmware).
     const std::int64_t l = encoder_reading(left_), r = encoder_reading(right_);
-    odometry_.update(static_cast<double>(l - last_left_reading_), static_cast<double>(r - last_right_reading_));
+    odometry_.update(static_cast<double>(l - last_left_reading_),
+                     static_cast<double>(r - last_right_reading_));
     last_left_reading_ = l;
     last_right_reading_ = r;
     time_s_ += step_dt;

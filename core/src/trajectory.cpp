@@ -60,8 +60,8 @@ SegmentPath to_segment_path(const ArcSequence& sequence) {
     require_finite(row.until_s, "arc sequence until_s");
     require_finite(row.omega_radps, "arc sequence omega_radps");
     if (!(row.until_s > t_prev))
-      throw std::invalid_argument("arc sequence row " + std::to_string(i) + ": until_s must be greater than " +
-                                  std::to_string(t_prev));
+      throw std::invalid_argument("arc sequence row " + std::to_string(i) +
+                                  ": until_s must be greater than " + std::to_string(t_prev));
     path.segments.emplace_back(Arc{sequence.v_mps, row.omega_radps, row.until_s - t_prev});
     t_prev = row.until_s;
   }
@@ -94,8 +94,10 @@ Trajectory sample_segments(const SegmentPath& path, double sample_time_s) {
     } else if (const auto* turn = std::get_if<TurnInPlace>(&seg)) {
       require_finite(turn->angle_rad, "turn angle");
       require_finite(turn->rate_radps, "turn rate");
-      if (turn->rate_radps <= 0.0) throw std::invalid_argument("segment " + std::to_string(i) + ": turn rate must be > 0");
-      if (turn->angle_rad == 0.0) throw std::invalid_argument("segment " + std::to_string(i) + ": turn angle must not be 0");
+      if (turn->rate_radps <= 0.0)
+        throw std::invalid_argument("segment " + std::to_string(i) + ": turn rate must be > 0");
+      if (turn->angle_rad == 0.0)
+        throw std::invalid_argument("segment " + std::to_string(i) + ": turn angle must not be 0");
       v = 0, w = std::copysign(turn->rate_radps, turn->angle_rad);
       duration = std::abs(turn->angle_rad) / turn->rate_radps;
     } else {
@@ -145,9 +147,9 @@ ReferenceSample feedforward(double t_s, const CurvePoint& p, DrivingDirection di
   const double speed = std::sqrt(speed_sq);
   const bool reverse = direction == DrivingDirection::kReverse;
   ReferenceSample s{t_s, p.x_m, p.y_m, previous_theta_rad, 0.0, 0.0};
-  if (speed < 1e-9) return s;  // standing still: heading held, no rotation
-  s.v_mps = reverse ? -speed : speed;                                       // Eq. 7
-  s.omega_radps = (p.dx_mps * p.ddy_mps2 - p.dy_mps * p.ddx_mps2) / speed_sq;  // Eq. 8
+  if (speed < 1e-9) return s;          // standing still: heading held, no rotation
+  s.v_mps = reverse ? -speed : speed;  // Eq. 7
+  s.omega_radps = (p.dx_mps * p.ddy_mps2 - p.dy_mps * p.ddx_mps2) / speed_sq;         // Eq. 8
   s.theta_rad = std::atan2(p.dy_mps, p.dx_mps) + (reverse ? std::numbers::pi : 0.0);  // Eq. 9, k = 0 or 1
   return s;
 }
@@ -178,7 +180,8 @@ Trajectory sample_curve(const ParametricCurve& curve, double sample_time_s, Driv
   out.sample_time_s = sample_time_s;
   const std::size_t n = last_index(t1 - t0, sample_time_s);
   out.samples.reserve(n + 1);
-  double previous_theta = placement.frame.theta_rad + (direction == DrivingDirection::kReverse ? std::numbers::pi : 0.0);
+  double previous_theta =
+      placement.frame.theta_rad + (direction == DrivingDirection::kReverse ? std::numbers::pi : 0.0);
   bool first = true;
   for (std::size_t k = 0; k <= n; ++k) {
     const double t = static_cast<double>(k) * sample_time_s;

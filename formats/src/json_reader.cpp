@@ -13,7 +13,9 @@ namespace ts::formats::detail {
 
 namespace {
 
-QString qkey(std::string_view key) { return QString::fromUtf8(key.data(), static_cast<qsizetype>(key.size())); }
+QString qkey(std::string_view key) {
+  return QString::fromUtf8(key.data(), static_cast<qsizetype>(key.size()));
+}
 
 std::string join(std::initializer_list<std::string_view> items) {
   std::string out;
@@ -66,13 +68,20 @@ QByteArray read_file_bytes(const std::string& path) {
 
 std::string type_name(const QJsonValue& value) {
   switch (value.type()) {
-    case QJsonValue::Null: return "null";
-    case QJsonValue::Bool: return "a boolean";
-    case QJsonValue::Double: return "a number";
-    case QJsonValue::String: return "a string";
-    case QJsonValue::Array: return "an array";
-    case QJsonValue::Object: return "an object";
-    case QJsonValue::Undefined: return "nothing";
+    case QJsonValue::Null:
+      return "null";
+    case QJsonValue::Bool:
+      return "a boolean";
+    case QJsonValue::Double:
+      return "a number";
+    case QJsonValue::String:
+      return "a string";
+    case QJsonValue::Array:
+      return "an array";
+    case QJsonValue::Object:
+      return "an object";
+    case QJsonValue::Undefined:
+      return "nothing";
   }
   return "an unknown value";
 }
@@ -85,23 +94,30 @@ QJsonObject parse_json_object(const QByteArray& text, const std::string& file) {
                       "not valid JSON: " + error.errorString().toStdString());
   }
   if (!document.isObject()) {
-    throw FormatError(file, "$", std::string("the top level must be a JSON object, got ") +
-                                     (document.isArray() ? "an array" : "something else"));
+    throw FormatError(file, "$",
+                      std::string("the top level must be a JSON object, got ") +
+                          (document.isArray() ? "an array" : "something else"));
   }
   return document.object();
 }
 
 // ---------------------------------------------------------------------------------------------
 
-std::string JsonObject::path_of(std::string_view key) const { return path_ + "." + std::string(key); }
+std::string JsonObject::path_of(std::string_view key) const {
+  return path_ + "." + std::string(key);
+}
 
-bool JsonObject::has(std::string_view key) const { return object_.contains(qkey(key)); }
+bool JsonObject::has(std::string_view key) const {
+  return object_.contains(qkey(key));
+}
 
 void JsonObject::fail(std::string_view key, const std::string& reason) const {
   throw FormatError(*file_, path_of(key), reason);
 }
 
-void JsonObject::fail_here(const std::string& reason) const { throw FormatError(*file_, path_, reason); }
+void JsonObject::fail_here(const std::string& reason) const {
+  throw FormatError(*file_, path_, reason);
+}
 
 void JsonObject::allow_only(std::initializer_list<std::string_view> accepted) const {
   for (auto it = object_.begin(); it != object_.end(); ++it) {
@@ -112,7 +128,9 @@ void JsonObject::allow_only(std::initializer_list<std::string_view> accepted) co
   }
 }
 
-QJsonValue JsonObject::value(std::string_view key) const { return object_.value(qkey(key)); }
+QJsonValue JsonObject::value(std::string_view key) const {
+  return object_.value(qkey(key));
+}
 
 QJsonValue JsonObject::require(std::string_view key) const {
   if (!has(key)) fail(key, "missing required field '" + std::string(key) + "'");
@@ -126,19 +144,23 @@ double JsonObject::as_number(std::string_view key, const QJsonValue& v) const {
   return d;
 }
 
-double JsonObject::number(std::string_view key) const { return as_number(key, require(key)); }
+double JsonObject::number(std::string_view key) const {
+  return as_number(key, require(key));
+}
 
 std::optional<double> JsonObject::optional_number(std::string_view key) const {
   if (!has(key)) return std::nullopt;
   return as_number(key, value(key));
 }
 
-std::optional<long long> JsonObject::optional_integer(std::string_view key, long long min, long long max) const {
+std::optional<long long> JsonObject::optional_integer(std::string_view key, long long min,
+                                                      long long max) const {
   const std::optional<double> d = optional_number(key);
   if (!d) return std::nullopt;
   if (std::floor(*d) != *d) fail(key, "expected a whole number, got " + number_text(*d));
   if (*d < static_cast<double>(min) || *d > static_cast<double>(max)) {
-    fail(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "] (got " + number_text(*d) + ")");
+    fail(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "] (got " +
+                  number_text(*d) + ")");
   }
   return static_cast<long long>(*d);
 }
@@ -233,9 +255,13 @@ std::optional<double> JsonObject::angle(std::string_view base, bool required) co
 
 // ---------------------------------------------------------------------------------------------
 
-std::string JsonArray::path_of(qsizetype index) const { return path_ + "[" + std::to_string(index) + "]"; }
+std::string JsonArray::path_of(qsizetype index) const {
+  return path_ + "[" + std::to_string(index) + "]";
+}
 
-void JsonArray::fail_here(const std::string& reason) const { throw FormatError(*file_, path_, reason); }
+void JsonArray::fail_here(const std::string& reason) const {
+  throw FormatError(*file_, path_, reason);
+}
 
 JsonObject JsonArray::object_at(qsizetype index) const {
   const QJsonValue v = array_.at(index);

@@ -57,7 +57,9 @@ class JsonObject {
   // Numbers (always finite).
   double number(std::string_view key) const;
   std::optional<double> optional_number(std::string_view key) const;
-  double number_or(std::string_view key, double fallback) const { return optional_number(key).value_or(fallback); }
+  double number_or(std::string_view key, double fallback) const {
+    return optional_number(key).value_or(fallback);
+  }
   /// A whole number in [min, max].
   long long integer(std::string_view key, long long min, long long max) const;
   std::optional<long long> optional_integer(std::string_view key, long long min, long long max) const;

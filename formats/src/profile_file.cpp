@@ -25,11 +25,21 @@ std::string json_string(const std::string& s) {
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buffer[8];
@@ -82,7 +92,8 @@ core::RobotProfile parse_profile_json(const std::string& json_text, const std::s
   }
   if (const auto d = root.optional_object("driver")) {
     d->allow_only({"kp_v_per_radps", "ki_v_per_rad", "kd_v_s_per_rad", "inner_rate_hz", "supply_v",
-                   "motor_gain_radps_per_v", "motor_time_constant_s", "gear_ratio", "speed_filter_time_constant_s"});
+                   "motor_gain_radps_per_v", "motor_time_constant_s", "gear_ratio",
+                   "speed_filter_time_constant_s"});
     auto& m = p.driver;
     read_into(*d, "kp_v_per_radps", m.kp_v_per_radps, &JsonObject::non_negative);
     read_into(*d, "ki_v_per_rad", m.ki_v_per_rad, &JsonObject::non_negative);
@@ -94,7 +105,8 @@ core::RobotProfile parse_profile_json(const std::string& json_text, const std::s
     read_into(*d, "gear_ratio", m.gear_ratio, &JsonObject::positive);
     read_into(*d, "speed_filter_time_constant_s", m.speed_filter_time_constant_s, &JsonObject::positive);
     if (m.kp_v_per_radps == 0.0 && m.ki_v_per_rad == 0.0 && m.kd_v_s_per_rad == 0.0) {
-      d->fail_here("kp_v_per_radps, ki_v_per_rad and kd_v_s_per_rad are all zero: the speed loop would do nothing");
+      d->fail_here(
+          "kp_v_per_radps, ki_v_per_rad and kd_v_s_per_rad are all zero: the speed loop would do nothing");
     }
   }
   if (const auto e = root.optional_object("encoder")) {
@@ -113,9 +125,9 @@ core::RobotProfile parse_profile_json(const std::string& json_text, const std::s
     read_into(*s, "slip_start_s", dist.slip_start_s, &JsonObject::non_negative);
     read_into(*s, "slip_end_s", dist.slip_end_s, &JsonObject::non_negative);
     if (dist.wheel_slip_fraction + dist.wheel_slip_left_extra >= 1.0) {
-      s->fail("wheel_slip_left_extra", "wheel_slip_fraction + wheel_slip_left_extra must be < 1 (got " +
-                                           detail::number_text(dist.wheel_slip_fraction + dist.wheel_slip_left_extra) +
-                                           ")");
+      s->fail("wheel_slip_left_extra",
+              "wheel_slip_fraction + wheel_slip_left_extra must be < 1 (got " +
+                  detail::number_text(dist.wheel_slip_fraction + dist.wheel_slip_left_extra) + ")");
     }
     if (dist.slip_end_s < dist.slip_start_s) {
       s->fail("slip_end_s", "must be >= slip_start_s (" + detail::number_text(dist.slip_start_s) + "), got " +

@@ -29,14 +29,17 @@ std::vector<std::string_view> split_fields(std::string_view line) {
   std::size_t begin = 0;
   while (true) {
     const std::size_t comma = line.find(',', begin);
-    fields.push_back(trim(line.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin)));
+    fields.push_back(
+        trim(line.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin)));
     if (comma == std::string_view::npos) break;
     begin = comma + 1;
   }
   return fields;
 }
 
-std::string where_line(std::size_t line) { return "line " + std::to_string(line); }
+std::string where_line(std::size_t line) {
+  return "line " + std::to_string(line);
+}
 
 }  // namespace
 
@@ -72,16 +75,18 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
         columns = 7;
         has_derivatives = true;
       } else {
-        throw FormatError(path, where_line(line_number),
-                          "the header must be 't,x,y' or 't,x,y,dx,dy,ddx,ddy' (got '" + std::string(line) + "')");
+        throw FormatError(
+            path, where_line(line_number),
+            "the header must be 't,x,y' or 't,x,y,dx,dy,ddx,ddy' (got '" + std::string(line) + "')");
       }
       have_header = true;
       continue;
     }
 
     if (fields.size() != columns) {
-      throw FormatError(path, where_line(line_number),
-                        "expected " + std::to_string(columns) + " columns, got " + std::to_string(fields.size()));
+      throw FormatError(
+          path, where_line(line_number),
+          "expected " + std::to_string(columns) + " columns, got " + std::to_string(fields.size()));
     }
     double values[7] = {};
     for (std::size_t c = 0; c < columns; ++c) {
@@ -93,20 +98,24 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
       double v = 0.0;
       const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
       if (ec == std::errc::result_out_of_range) {
-        throw FormatError(path, where_line(line_number), column + ": '" + std::string(f) + "' is out of range");
+        throw FormatError(path, where_line(line_number),
+                          column + ": '" + std::string(f) + "' is out of range");
       }
       if (ec != std::errc() || ptr != digits.data() + digits.size()) {
-        throw FormatError(path, where_line(line_number), column + ": '" + std::string(f) + "' is not a number");
+        throw FormatError(path, where_line(line_number),
+                          column + ": '" + std::string(f) + "' is not a number");
       }
       if (!std::isfinite(v)) {
-        throw FormatError(path, where_line(line_number), column + ": must be a finite number (got '" + std::string(f) + "')");
+        throw FormatError(path, where_line(line_number),
+                          column + ": must be a finite number (got '" + std::string(f) + "')");
       }
       values[c] = v;
     }
     if (!rows.empty() && !(values[0] > rows.back().t_s)) {
       throw FormatError(path, where_line(line_number),
                         "column 't': t must be strictly increasing (previous row " +
-                            detail::number_text(rows.back().t_s) + ", this row " + detail::number_text(values[0]) + ")");
+                            detail::number_text(rows.back().t_s) + ", this row " +
+                            detail::number_text(values[0]) + ")");
     }
     rows.push_back({values[0], values[1], values[2], values[3], values[4], values[5], values[6]});
     last_data_line = line_number;
@@ -117,8 +126,9 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
   }
   if (rows.size() < kMinRows) {
     throw FormatError(path, last_data_line == 0 ? "" : where_line(last_data_line),
-                      "the table has " + std::to_string(rows.size()) + " data row" + (rows.size() == 1 ? "" : "s") +
-                          ", at least " + std::to_string(kMinRows) + " are needed");
+                      "the table has " + std::to_string(rows.size()) + " data row" +
+                          (rows.size() == 1 ? "" : "s") + ", at least " + std::to_string(kMinRows) +
+                          " are needed");
   }
   try {
     return core::TableCurve(std::move(rows), has_derivatives);

@@ -28,8 +28,9 @@ core::Pose read_pose(const JsonObject& o) {
 
 core::DrivingDirection read_direction(const JsonObject& o) {
   if (!o.has("direction")) return core::DrivingDirection::kForward;
-  return o.choice("direction", {"forward", "reverse"}, "direction") == "reverse" ? core::DrivingDirection::kReverse
-                                                                                 : core::DrivingDirection::kForward;
+  return o.choice("direction", {"forward", "reverse"}, "direction") == "reverse"
+             ? core::DrivingDirection::kReverse
+             : core::DrivingDirection::kForward;
 }
 
 /// A segment and how long it lasts (for the sample-count guard).
@@ -97,7 +98,8 @@ auto at_path(const JsonObject& path, F&& f) -> decltype(f()) {
 std::string resolve_relative(const std::string& json_path, const std::string& file) {
   const QString f = QString::fromStdString(file);
   if (QDir::isAbsolutePath(f)) return file;
-  const QString base = json_path.empty() ? QDir::currentPath() : QFileInfo(QString::fromStdString(json_path)).absolutePath();
+  const QString base =
+      json_path.empty() ? QDir::currentPath() : QFileInfo(QString::fromStdString(json_path)).absolutePath();
   return QDir::cleanPath(QDir(base).filePath(f)).toStdString();
 }
 
@@ -143,7 +145,8 @@ core::Trajectory read_path(const JsonObject& path, const core::Pose& start, doub
       previous = until;
     }
     check_sample_count(path, previous, sample_time_s);
-    return at_path(path, [&] { return core::sample_segments(core::to_segment_path(sequence), sample_time_s); });
+    return at_path(path,
+                   [&] { return core::sample_segments(core::to_segment_path(sequence), sample_time_s); });
   }
 
   if (type == "circle") {
@@ -190,7 +193,8 @@ core::Trajectory read_path(const JsonObject& path, const core::Pose& start, doub
     const double t0 = path.number_or("t_start_s", 0.0);
     const double t1 = path.number("t_end_s");
     if (!(t1 > t0)) {
-      path.fail("t_end_s", "must be greater than t_start_s (" + number_text(t0) + "), got " + number_text(t1));
+      path.fail("t_end_s",
+                "must be greater than t_start_s (" + number_text(t0) + "), got " + number_text(t1));
     }
     const core::DrivingDirection direction = read_direction(path);
     check_sample_count(path, t1 - t0, sample_time_s);
@@ -227,7 +231,8 @@ core::Trajectory read_path(const JsonObject& path, const core::Pose& start, doub
 }
 
 std::string stem_of(const std::string& path) {
-  return path.empty() ? std::string() : QFileInfo(QString::fromStdString(path)).completeBaseName().toStdString();
+  return path.empty() ? std::string()
+                      : QFileInfo(QString::fromStdString(path)).completeBaseName().toStdString();
 }
 
 }  // namespace
@@ -237,8 +242,8 @@ TrajectoryFile parse_trajectory_json(const std::string& json_text, const std::st
   const QByteArray bytes = QByteArray::fromStdString(json_text);
   const JsonObject root(detail::parse_json_object(bytes, path), "$", &path);
   detail::check_format_and_version(root, kTrajectoryFormat, kTrajectoryVersion, "trackstation trajectory");
-  root.allow_only({"format", "version", "name", "description", "sample_time_s", "reference_start", "robot_initial",
-                   "path"});
+  root.allow_only({"format", "version", "name", "description", "sample_time_s", "reference_start",
+                   "robot_initial", "path"});
 
   TrajectoryFile out;
   out.path = path;
@@ -272,12 +277,14 @@ TrajectoryFile load_trajectory_file(const std::string& path, std::optional<doubl
 
 core::Trajectory trajectory_from_table_csv(const std::string& path, double sample_time_s) {
   if (!(sample_time_s > 0.0) || !std::isfinite(sample_time_s)) {
-    throw FormatError(path, "", "sample time must be > 0 and finite (got " + number_text(sample_time_s) + ")");
+    throw FormatError(path, "",
+                      "sample time must be > 0 and finite (got " + number_text(sample_time_s) + ")");
   }
   const core::TableCurve curve = load_table_csv(path);
   if (!((curve.t_end_s() - curve.t_start_s()) / sample_time_s <= kMaxSamples)) {
-    throw FormatError(path, "", "the table at a sample time of " + number_text(sample_time_s) + " s would be more than " +
-                                    number_text(kMaxSamples) + " samples");
+    throw FormatError(path, "",
+                      "the table at a sample time of " + number_text(sample_time_s) +
+                          " s would be more than " + number_text(kMaxSamples) + " samples");
   }
   core::Trajectory trajectory;
   try {

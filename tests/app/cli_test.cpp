@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -13,7 +14,6 @@
 #include <QJsonObject>
 #include <QProcess>
 #include <QTemporaryDir>
-#include <gtest/gtest.h>
 
 namespace {
 
@@ -41,8 +41,12 @@ Result run(const QStringList& args, const QString& working_dir = {}) {
   return r;
 }
 
-QString resource(const QString& relative) { return QStringLiteral(TS_RESOURCES_DIR "/") + relative; }
-QString paper_square() { return resource("trajectories/paper_square.json"); }
+QString resource(const QString& relative) {
+  return QStringLiteral(TS_RESOURCES_DIR "/") + relative;
+}
+QString paper_square() {
+  return resource("trajectories/paper_square.json");
+}
 
 QByteArray read_all(const QString& path) {
   QFile f(path);
@@ -96,7 +100,9 @@ class Cli : public ::testing::Test {
   }
   QString path(const QString& name) const { return QDir(tmp_.path()).filePath(name); }
   /// Every output an exit-2 run could have written.
-  QStringList outputs() const { return {"--csv", path("o.csv"), "--metrics", path("m.json"), "--plots", path("plots")}; }
+  QStringList outputs() const {
+    return {"--csv", path("o.csv"), "--metrics", path("m.json"), "--plots", path("plots")};
+  }
   void expect_nothing_written() const {
     EXPECT_FALSE(QFileInfo::exists(path("o.csv")));
     EXPECT_FALSE(QFileInfo::exists(path("m.json")));
@@ -108,7 +114,8 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(r.exit_code, 2) << r.err.toStdString();
     EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
     EXPECT_TRUE(r.err.endsWith('\n'));
-    EXPECT_TRUE(r.err.contains(needle)) << "stderr: " << r.err.toStdString() << "\nexpected: " << needle.toStdString();
+    EXPECT_TRUE(r.err.contains(needle))
+        << "stderr: " << r.err.toStdString() << "\nexpected: " << needle.toStdString();
     expect_nothing_written();
   }
   QTemporaryDir tmp_;
@@ -124,8 +131,8 @@ TEST_F(Cli, HelpAndVersion) {
   r = run({"help", "simulate"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_TRUE(r.out.startsWith("Usage: trackstation simulate")) << r.out.toStdString();
-  for (const char* opt : {"--plant", "--integrator", "--gains", "--ts", "--initial", "--reference", "--profile",
-                          "--seed", "--csv", "--metrics", "--plots", "--quiet"}) {
+  for (const char* opt : {"--plant", "--integrator", "--gains", "--ts", "--initial", "--reference",
+                          "--profile", "--seed", "--csv", "--metrics", "--plots", "--quiet"}) {
     EXPECT_TRUE(r.out.contains(opt)) << opt;
   }
   r = run({"simulate", "--help"});
@@ -194,7 +201,8 @@ TEST_F(Cli, PaperSquareConvergesOnIdealPlant) {
   const auto rows = csv_rows(path("o.csv"), &header);
   ASSERT_FALSE(rows.empty());
   const QStringList& last = rows.back();
-  const double final_error = std::hypot(last[1].toDouble() - last[6].toDouble(), last[2].toDouble() - last[7].toDouble());
+  const double final_error =
+      std::hypot(last[1].toDouble() - last[6].toDouble(), last[2].toDouble() - last[7].toDouble());
   EXPECT_LT(final_error, 0.02);
   const QJsonObject metrics = QJsonDocument::fromJson(read_all(path("m.json"))).object();
   EXPECT_LT(metrics["run"].toObject()["final_position_error_m"].toDouble(1.0), 0.02);
@@ -229,7 +237,10 @@ TEST_F(Cli, MetricsJsonIsDeterministicAndComplete) {
   EXPECT_LT(a.indexOf("\"format\""), a.indexOf("\"settings\""));
   EXPECT_LT(a.indexOf("\"rms_position_error_m\""), a.indexOf("\"max_position_error_m\""));
   // A different seed gives a different robot run.
-  ASSERT_EQ(run({"simulate", paper_square(), "--quiet", "--plant", "robot", "--seed", "8", "--metrics", path("c.json")}).exit_code, 0);
+  ASSERT_EQ(run({"simulate", paper_square(), "--quiet", "--plant", "robot", "--seed", "8", "--metrics",
+                 path("c.json")})
+                .exit_code,
+            0);
   EXPECT_NE(read_all(path("c.json")), a);
 }
 
@@ -245,8 +256,8 @@ TEST_F(Cli, PlotsWritesThreePngs) {
 
 TEST_F(Cli, OptionsAreHonoured) {
   // Scheduled gains, Euler, explicit Ts and initial pose: the CSV shows them.
-  Result r = run({"simulate", paper_square(), "--quiet", "--gains", "scheduled:0.2,30", "--integrator", "euler",
-                  "--ts", "0.05", "--initial", "0.1,-0.2,0.3", "--csv", path("o.csv")});
+  Result r = run({"simulate", paper_square(), "--quiet", "--gains", "scheduled:0.2,30", "--integrator",
+                  "euler", "--ts", "0.05", "--initial", "0.1,-0.2,0.3", "--csv", path("o.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
   QString header;
   auto rows = csv_rows(path("o.csv"), &header);
@@ -259,28 +270,33 @@ TEST_F(Cli, OptionsAreHonoured) {
   EXPECT_NEAR(rows[5][24].toDouble(), 3.0, 1e-12);
 
   // The sampled CSV form instead of a JSON file.
-  r = run({"simulate", "--reference", resource("trajectories/table_ellipse.csv"), "--quiet", "--csv", path("e.csv")});
+  r = run({"simulate", "--reference", resource("trajectories/table_ellipse.csv"), "--quiet", "--csv",
+           path("e.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
   rows = csv_rows(path("e.csv"), &header);
   EXPECT_GT(rows.size(), 10u);
 
   // Our own file, a profile, the robot plant.
   write_text(path("small.json"), small_trajectory_json());
-  r = run({"simulate", path("small.json"), "--plant", "robot", "--profile", resource("profiles/paper_robot.json"),
-           "--csv", path("s.csv")});
+  r = run({"simulate", path("small.json"), "--plant", "robot", "--profile",
+           resource("profiles/paper_robot.json"), "--csv", path("s.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
   rows = csv_rows(path("s.csv"), &header);
   EXPECT_EQ(rows.size(), 101u);
   EXPECT_TRUE(r.out.contains("robot plant"));
 }
 
-TEST_F(Cli, UnknownOption) { expect_usage_error(QStringList{"simulate", paper_square(), "--frobnicate"} + outputs(), "frobnicate"); }
+TEST_F(Cli, UnknownOption) {
+  expect_usage_error(QStringList{"simulate", paper_square(), "--frobnicate"} + outputs(), "frobnicate");
+}
 
 TEST_F(Cli, BadGains) {
-  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "fixed:1,2"} + outputs(),
-                     "trackstation simulate: --gains: expected fixed:K1,K2,K3 or scheduled:ZETA,G, got 'fixed:1,2'");
+  expect_usage_error(
+      QStringList{"simulate", paper_square(), "--gains", "fixed:1,2"} + outputs(),
+      "trackstation simulate: --gains: expected fixed:K1,K2,K3 or scheduled:ZETA,G, got 'fixed:1,2'");
   expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "pid:1,2,3"} + outputs(), "--gains");
-  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "fixed:1,x,3"} + outputs(), "--gains");
+  expect_usage_error(QStringList{"simulate", paper_square(), "--gains", "fixed:1,x,3"} + outputs(),
+                     "--gains");
 }
 
 TEST_F(Cli, BadValues) {
@@ -288,14 +304,16 @@ TEST_F(Cli, BadValues) {
   expect_usage_error(QStringList{"simulate", paper_square(), "--ts", "0"} + outputs(), "--ts");
   expect_usage_error(QStringList{"simulate", paper_square(), "--initial", "1,2"} + outputs(), "--initial");
   expect_usage_error(QStringList{"simulate", paper_square(), "--seed", "-3"} + outputs(), "--seed");
-  expect_usage_error(QStringList{"simulate", paper_square(), "--plant", "robot", "--integrator", "euler"} + outputs(),
-                     "--integrator");
+  expect_usage_error(
+      QStringList{"simulate", paper_square(), "--plant", "robot", "--integrator", "euler"} + outputs(),
+      "--integrator");
 }
 
 TEST_F(Cli, MissingFile) {
   expect_usage_error(QStringList{"simulate", path("nope.json")} + outputs(), "nope.json");
-  expect_usage_error(QStringList{"simulate", paper_square(), "--profile", path("nope_profile.json")} + outputs(),
-                     "nope_profile.json");
+  expect_usage_error(
+      QStringList{"simulate", paper_square(), "--profile", path("nope_profile.json")} + outputs(),
+      "nope_profile.json");
 }
 
 TEST_F(Cli, InvalidJsonNamesThePath) {
@@ -308,19 +326,21 @@ TEST_F(Cli, InvalidJsonNamesThePath) {
 }
 
 TEST_F(Cli, TrajectoryAndReferenceAreExclusive) {
-  expect_usage_error(QStringList{"simulate", paper_square(), "--reference", resource("trajectories/table_ellipse.csv")} +
-                         outputs(),
-                     "not both");
+  expect_usage_error(
+      QStringList{"simulate", paper_square(), "--reference", resource("trajectories/table_ellipse.csv")} +
+          outputs(),
+      "not both");
   expect_usage_error(QStringList{"simulate"} + outputs(), "TRAJECTORY");
 }
 
 TEST_F(Cli, UnwritableOutputWritesNothing) {
   // The metrics file's directory does not exist: the CSV and the plots are not written either.
-  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("plots"), "--metrics",
-                      path("no/such/dir/m.json")},
+  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("plots"),
+                      "--metrics", path("no/such/dir/m.json")},
                      "--metrics");
   write_text(path("file"), "x");
-  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("file/plots")}, "--plots");
+  expect_usage_error({"simulate", paper_square(), "--csv", path("o.csv"), "--plots", path("file/plots")},
+                     "--plots");
 }
 
 TEST_F(Cli, CheckVerdicts) {

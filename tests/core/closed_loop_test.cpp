@@ -72,8 +72,10 @@ TEST(ClosedLoop, SmallErrorDynamicsAgreeWithTheLinearisation) {
   IdealPlant plant(DriveGeometry{});
   const RunResult r = run_closed_loop(t, c, plant, start, DriveGeometry{});
 
-  const Eigen::Matrix3d M = closed_loop_matrix(linearised_error_model(v, w), feedback_matrix(Gains{0.8, 3.0, 0.8}, v));
-  Eigen::Vector3d e(r.samples[0].control.error.e1_m, r.samples[0].control.error.e2_m, r.samples[0].control.error.e3_rad);
+  const Eigen::Matrix3d M =
+      closed_loop_matrix(linearised_error_model(v, w), feedback_matrix(Gains{0.8, 3.0, 0.8}, v));
+  Eigen::Vector3d e(r.samples[0].control.error.e1_m, r.samples[0].control.error.e2_m,
+                    r.samples[0].control.error.e3_rad);
   const double h = ts;
   double max_dev = 0, max_err = 0;
   for (std::size_t k = 0; k < r.samples.size(); ++k) {
@@ -82,7 +84,8 @@ TEST(ClosedLoop, SmallErrorDynamicsAgreeWithTheLinearisation) {
     max_dev = std::max(max_dev, (sim - e).norm());
     max_err = std::max(max_err, sim.norm());
     // RK4 step of the linear model.
-    const Eigen::Vector3d k1 = M * e, k2 = M * (e + 0.5 * h * k1), k3 = M * (e + 0.5 * h * k2), k4 = M * (e + h * k3);
+    const Eigen::Vector3d k1 = M * e, k2 = M * (e + 0.5 * h * k1), k3 = M * (e + 0.5 * h * k2),
+                          k4 = M * (e + h * k3);
     e += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   EXPECT_GT(max_err, 1e-3);

@@ -76,7 +76,8 @@ TEST(GainDesign, ScheduledOnTheSquareGivesWn0548AndPolesAtMinus2ZetaWn) {
   EXPECT_TRUE(r.stable);
   bool found_real = false;
   for (const auto& pole : r.poles)
-    if (std::abs(pole.imag()) < 1e-9) found_real = found_real || std::abs(pole.real() + 2 * 0.2 * r.wn_radps) < 1e-9;
+    if (std::abs(pole.imag()) < 1e-9)
+      found_real = found_real || std::abs(pole.real() + 2 * 0.2 * r.wn_radps) < 1e-9;
   EXPECT_TRUE(found_real);
 }
 

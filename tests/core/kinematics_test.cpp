@@ -68,7 +68,8 @@ TEST(Kinematics, ExactIntegrationOfStraightLineAndTinyOmega) {
   const double w = 1e-5;
   const Pose a = integrate_exact(Pose{0, 0, 0}, BodyVelocity{1.0, w}, 1.0);
   EXPECT_NEAR(a.x_m, std::sin(w) / w, 1e-14);
-  EXPECT_NEAR(a.y_m, 2 * std::sin(w / 2) * std::sin(w / 2) / w, 1e-14);  // (1 - cos w) / w without cancellation
+  EXPECT_NEAR(a.y_m, 2 * std::sin(w / 2) * std::sin(w / 2) / w,
+              1e-14);  // (1 - cos w) / w without cancellation
 }
 
 TEST(Kinematics, EulerConvergesToExactAsStepShrinks) {
@@ -86,8 +87,8 @@ TEST(Kinematics, EulerConvergesToExactAsStepShrinks) {
 
 TEST(Angles, WrapToPiEdgeCases) {
   EXPECT_DOUBLE_EQ(wrap_to_pi(0.0), 0.0);
-  EXPECT_DOUBLE_EQ(wrap_to_pi(kPi), kPi);    // the interval is closed at +pi
-  EXPECT_DOUBLE_EQ(wrap_to_pi(-kPi), kPi);   // ... and open at -pi
+  EXPECT_DOUBLE_EQ(wrap_to_pi(kPi), kPi);   // the interval is closed at +pi
+  EXPECT_DOUBLE_EQ(wrap_to_pi(-kPi), kPi);  // ... and open at -pi
   EXPECT_NEAR(wrap_to_pi(3 * kPi), kPi, 1e-12);
   EXPECT_NEAR(wrap_to_pi(-3 * kPi), kPi, 1e-12);
   EXPECT_NEAR(wrap_to_pi(2 * kPi), 0.0, 1e-12);

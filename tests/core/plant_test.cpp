@@ -126,7 +126,7 @@ TEST(RobotPlant, SlipWindowAndOneSidedSlipTurnTheRobot) {
   for (int k = 0; k < 20; ++k) plant.advance(BodyVelocity{0.2, 0.0}, 0.1);
   EXPECT_NEAR(plant.true_pose().theta_rad, 0.0, 1e-9);  // not yet slipping
   for (int k = 0; k < 40; ++k) plant.advance(BodyVelocity{0.2, 0.0}, 0.1);
-  EXPECT_GT(plant.true_pose().theta_rad, 0.1);           // left wheel lost ground: turned left
+  EXPECT_GT(plant.true_pose().theta_rad, 0.1);              // left wheel lost ground: turned left
   EXPECT_NEAR(plant.measured_pose().theta_rad, 0.0, 1e-3);  // the encoders cannot tell
 }
 

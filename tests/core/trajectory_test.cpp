@@ -63,7 +63,8 @@ TEST(PaperArcs, RowsBecomeArcs) {
 }
 
 TEST(Segments, StraightByDistanceTurnInPlaceAndArc) {
-  SegmentPath path{{0, 0, 0}, {Straight::for_distance(0.5, 1.0), TurnInPlace{kPi / 2, 0.5}, Arc{0.2, -0.1, 3.0}}};
+  SegmentPath path{{0, 0, 0},
+                   {Straight::for_distance(0.5, 1.0), TurnInPlace{kPi / 2, 0.5}, Arc{0.2, -0.1, 3.0}}};
   const Trajectory t = sample_segments(path, 0.1);
   // 2 s straight + pi s turn + 3 s arc = 8.14 s -> samples 0..81
   ASSERT_EQ(t.samples.size(), 82u);
@@ -140,7 +141,8 @@ TEST(Feedforward, LissajousMatchesAnalyticFormulas) {
 }
 
 TEST(Feedforward, StandingStillHoldsHeading) {
-  const ReferenceSample s = feedforward(1.0, CurvePoint{1, 1, 0, 0, 0.3, 0.1}, DrivingDirection::kForward, 0.7);
+  const ReferenceSample s =
+      feedforward(1.0, CurvePoint{1, 1, 0, 0, 0.3, 0.1}, DrivingDirection::kForward, 0.7);
   EXPECT_DOUBLE_EQ(s.theta_rad, 0.7);
   EXPECT_DOUBLE_EQ(s.v_mps, 0.0);
   EXPECT_DOUBLE_EQ(s.omega_radps, 0.0);

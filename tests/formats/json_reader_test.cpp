@@ -29,7 +29,8 @@ TEST(JsonReader, LineColumnFromOffset) {
 }
 
 TEST(JsonReader, SyntaxErrorNamesLineAndColumn) {
-  const auto e = expect_format_error([] { parse_json_object(QByteArray("{\n  \"a\": 1,\n  \"b\": x\n}"), kFile); });
+  const auto e =
+      expect_format_error([] { parse_json_object(QByteArray("{\n  \"a\": 1,\n  \"b\": x\n}"), kFile); });
   EXPECT_EQ(e.file(), kFile);
   EXPECT_TRUE(test::contains(e.where(), "line 3, column ")) << e.where();
   EXPECT_TRUE(test::contains(e.reason(), "not valid JSON")) << e.reason();
@@ -41,7 +42,8 @@ TEST(JsonReader, TopLevelMustBeAnObject) {
 }
 
 TEST(JsonReader, TypedGettersCheckTypes) {
-  const JsonObject o = object_of(R"({"n": 1.5, "s": "text", "o": {"k": 2}, "a": [{"k": 1}, 3], "i": 7, "b": true})");
+  const JsonObject o =
+      object_of(R"({"n": 1.5, "s": "text", "o": {"k": 2}, "a": [{"k": 1}, 3], "i": 7, "b": true})");
   EXPECT_EQ(o.number("n"), 1.5);
   EXPECT_EQ(o.string("s"), "text");
   EXPECT_EQ(o.object("o").number("k"), 2.0);
@@ -55,7 +57,8 @@ TEST(JsonReader, TypedGettersCheckTypes) {
   EXPECT_ERROR_AT(expect_format_error([&] { o.string("n"); }), "$.n", "expected a string, got a number");
   EXPECT_ERROR_AT(expect_format_error([&] { o.object("a"); }), "$.a", "expected an object, got an array");
   EXPECT_ERROR_AT(expect_format_error([&] { o.array("o"); }), "$.o", "expected an array, got an object");
-  EXPECT_ERROR_AT(expect_format_error([&] { o.number("missing"); }), "$.missing", "missing required field 'missing'");
+  EXPECT_ERROR_AT(expect_format_error([&] { o.number("missing"); }), "$.missing",
+                  "missing required field 'missing'");
   EXPECT_ERROR_AT(expect_format_error([&] { o.integer("n", 1, 10); }), "$.n", "expected a whole number");
   EXPECT_ERROR_AT(expect_format_error([&] { o.integer("i", 1, 5); }), "$.i", "must be in [1, 5]");
 
@@ -73,10 +76,12 @@ TEST(JsonReader, RejectsNonFiniteNumbers) {
   raw.insert("nan", std::numeric_limits<double>::quiet_NaN());
   const JsonObject o(raw, "$", &kFile);
   if (raw.value("inf").isDouble()) {
-    EXPECT_ERROR_AT(expect_format_error([&] { o.number("inf"); }), "$.inf", "must be a finite number (got inf)");
+    EXPECT_ERROR_AT(expect_format_error([&] { o.number("inf"); }), "$.inf",
+                    "must be a finite number (got inf)");
   }
   if (raw.value("nan").isDouble()) {
-    EXPECT_ERROR_AT(expect_format_error([&] { o.number("nan"); }), "$.nan", "must be a finite number (got nan)");
+    EXPECT_ERROR_AT(expect_format_error([&] { o.number("nan"); }), "$.nan",
+                    "must be a finite number (got nan)");
   }
   // And 1e999 in text is a syntax error with a position.
   const auto e = expect_format_error([] { parse_json_object(QByteArray("{\"x\": 1e999}"), kFile); });
@@ -86,8 +91,10 @@ TEST(JsonReader, RejectsNonFiniteNumbers) {
 TEST(JsonReader, UnknownKeysAreRejectedWithTheAcceptedList) {
   const JsonObject o = object_of(R"({"duration_s": 1, "durtion_s": 2})");
   EXPECT_NO_THROW(o.allow_only({"duration_s", "durtion_s"}));
-  EXPECT_ERROR_AT(expect_format_error([&] { o.allow_only({"duration_s", "distance_m"}); }), "$.durtion_s",
-                  "unknown field 'durtion_s' (accepted: duration_s, distance_m)");
+  EXPECT_ERROR_AT(expect_format_error([&] {
+                    o.allow_only({"duration_s", "distance_m"});
+                  }),
+                  "$.durtion_s", "unknown field 'durtion_s' (accepted: duration_s, distance_m)");
 }
 
 TEST(JsonReader, RangeChecks) {
@@ -106,15 +113,17 @@ TEST(JsonReader, AlternativesAndAngles) {
   EXPECT_NEAR(*object_of(R"({"a_deg": 90})").angle("a", true), std::numbers::pi / 2, 1e-15);
   EXPECT_EQ(*object_of(R"({"a_rad": 0.5})").angle("a", true), 0.5);
   EXPECT_FALSE(object_of("{}").angle("a", false).has_value());
-  EXPECT_ERROR_AT(expect_format_error([] { object_of(R"({"a_rad": 1, "a_deg": 2})").angle("a", false); }), "$.a_deg",
-                  "give either 'a_rad' or 'a_deg', not both");
+  EXPECT_ERROR_AT(expect_format_error([] { object_of(R"({"a_rad": 1, "a_deg": 2})").angle("a", false); }),
+                  "$.a_deg", "give either 'a_rad' or 'a_deg', not both");
   EXPECT_ERROR_AT(expect_format_error([] { object_of("{}").angle("a", true); }), "$",
                   "give 'a_rad' or 'a_deg'");
 }
 
 TEST(JsonReader, ChoiceListsTheAcceptedValues) {
   const JsonObject o = object_of(R"({"direction": "sideways"})");
-  EXPECT_ERROR_AT(expect_format_error([&] { o.choice("direction", {"forward", "reverse"}, "direction"); }),
+  EXPECT_ERROR_AT(expect_format_error([&] {
+                    o.choice("direction", {"forward", "reverse"}, "direction");
+                  }),
                   "$.direction", "unknown direction 'sideways' (accepted: forward, reverse)");
 }
 

@@ -36,17 +36,21 @@ void expect_same(const core::RobotProfile& a, const core::RobotProfile& b) {
 }
 
 std::string doc(const std::string& members) {
-  return R"({"format": "trackstation.robot_profile", "version": 1)" + (members.empty() ? "" : ", " + members) + "}";
+  return R"({"format": "trackstation.robot_profile", "version": 1)" +
+         (members.empty() ? "" : ", " + members) + "}";
 }
 
 FormatError error_of(const std::string& json) {
   return expect_format_error([&] { parse_profile_json(json, kFile); });
 }
 
-TEST(ProfileFile, EverythingOptional) { expect_same(parse_profile_json(doc(""), kFile), core::RobotProfile{}); }
+TEST(ProfileFile, EverythingOptional) {
+  expect_same(parse_profile_json(doc(""), kFile), core::RobotProfile{});
+}
 
 TEST(ProfileFile, PartialGroupKeepsOtherDefaults) {
-  const core::RobotProfile p = parse_profile_json(doc(R"("geometry": {"wheel_base_m": 0.5}, "encoder": {"counts_per_motor_rev": 4096})"), kFile);
+  const core::RobotProfile p = parse_profile_json(
+      doc(R"("geometry": {"wheel_base_m": 0.5}, "encoder": {"counts_per_motor_rev": 4096})"), kFile);
   core::RobotProfile expected;
   expected.geometry.wheel_base_m = 0.5;
   expected.encoder.counts_per_motor_rev = 4096;
@@ -76,8 +80,8 @@ TEST(ProfileFile, RoundTripEveryFieldChanged) {
   p.disturbances = {1.5, 0.05, 0.02, 10.0, 20.0};
   const std::string text = profile_to_json(p);
   for (const char* key : {"\"wheel_base_m\"", "\"max_wheel_accel_mps2\"", "\"speed_filter_time_constant_s\"",
-                          "\"counts_per_motor_rev\"", "\"slip_end_s\"", "\"format\": \"trackstation.robot_profile\"",
-                          "\"version\": 1"}) {
+                          "\"counts_per_motor_rev\"", "\"slip_end_s\"",
+                          "\"format\": \"trackstation.robot_profile\"", "\"version\": 1"}) {
     EXPECT_TRUE(contains(text, key)) << key << " missing from\n" << text;
   }
   expect_same(parse_profile_json(text, kFile), p);
@@ -97,43 +101,52 @@ TEST(ProfileFileErrors, FormatVersionAndSyntax) {
                   "expected 'trackstation.robot_profile'");
   EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.robot_profile", "version": 3})"), "$.version",
                   "unsupported version 3 (this build reads 1)");
-  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.robot_profile"})"), "$.version", "missing required field");
+  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.robot_profile"})"), "$.version",
+                  "missing required field");
   const auto e = error_of("{\"format\": \"trackstation.robot_profile\",\n \"version\": 1,\n}");
   EXPECT_TRUE(contains(e.where(), "line 3, column ")) << e.where();  // the trailing comma's '}'
   EXPECT_TRUE(contains(e.reason(), "not valid JSON")) << e.reason();
 }
 
 TEST(ProfileFileErrors, Fields) {
-  EXPECT_ERROR_AT(error_of(doc(R"("geometry": {"wheel_base_m": 0})")), "$.geometry.wheel_base_m", "must be > 0 (got 0)");
-  EXPECT_ERROR_AT(error_of(doc(R"("geometry": {"wheel_radius_m": -0.08})")), "$.geometry.wheel_radius_m", "must be > 0");
+  EXPECT_ERROR_AT(error_of(doc(R"("geometry": {"wheel_base_m": 0})")), "$.geometry.wheel_base_m",
+                  "must be > 0 (got 0)");
+  EXPECT_ERROR_AT(error_of(doc(R"("geometry": {"wheel_radius_m": -0.08})")), "$.geometry.wheel_radius_m",
+                  "must be > 0");
   EXPECT_ERROR_AT(error_of(doc(R"("geometry": {"wheel_base": 0.4})")), "$.geometry.wheel_base",
                   "unknown field 'wheel_base' (accepted: wheel_base_m, wheel_radius_m)");
   EXPECT_ERROR_AT(error_of(doc(R"("geometry": [0.4])")), "$.geometry", "expected an object, got an array");
-  EXPECT_ERROR_AT(error_of(doc(R"("limits": {"max_wheel_speed_mps": "0.6"})")), "$.limits.max_wheel_speed_mps",
-                  "expected a number, got a string");
-  EXPECT_ERROR_AT(error_of(doc(R"("limits": {"max_wheel_accel_mps2": 0})")), "$.limits.max_wheel_accel_mps2", "must be > 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"kp_v_per_radps": -1})")), "$.driver.kp_v_per_radps", "must be >= 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"kp_v_per_radps": 0, "ki_v_per_rad": 0})")), "$.driver", "all zero");
+  EXPECT_ERROR_AT(error_of(doc(R"("limits": {"max_wheel_speed_mps": "0.6"})")),
+                  "$.limits.max_wheel_speed_mps", "expected a number, got a string");
+  EXPECT_ERROR_AT(error_of(doc(R"("limits": {"max_wheel_accel_mps2": 0})")), "$.limits.max_wheel_accel_mps2",
+                  "must be > 0");
+  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"kp_v_per_radps": -1})")), "$.driver.kp_v_per_radps",
+                  "must be >= 0");
+  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"kp_v_per_radps": 0, "ki_v_per_rad": 0})")), "$.driver",
+                  "all zero");
   EXPECT_ERROR_AT(error_of(doc(R"("driver": {"supply_v": 0})")), "$.driver.supply_v", "must be > 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"inner_rate_hz": -1000})")), "$.driver.inner_rate_hz", "must be > 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"motor_time_constant_s": 0})")), "$.driver.motor_time_constant_s", "must be > 0");
+  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"inner_rate_hz": -1000})")), "$.driver.inner_rate_hz",
+                  "must be > 0");
+  EXPECT_ERROR_AT(error_of(doc(R"("driver": {"motor_time_constant_s": 0})")),
+                  "$.driver.motor_time_constant_s", "must be > 0");
   EXPECT_ERROR_AT(error_of(doc(R"("driver": {"gear_ratio": 0})")), "$.driver.gear_ratio", "must be > 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 0})")), "$.encoder.counts_per_motor_rev",
-                  "must be in [1, 2147483647]");
-  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 2000.5})")), "$.encoder.counts_per_motor_rev",
-                  "expected a whole number");
-  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 1e12})")), "$.encoder.counts_per_motor_rev",
-                  "must be in [1, ");
-  EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"wheel_slip_fraction": 1})")), "$.disturbances.wheel_slip_fraction",
-                  "must be in [0, 1) (got 1)");
+  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 0})")),
+                  "$.encoder.counts_per_motor_rev", "must be in [1, 2147483647]");
+  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 2000.5})")),
+                  "$.encoder.counts_per_motor_rev", "expected a whole number");
+  EXPECT_ERROR_AT(error_of(doc(R"("encoder": {"counts_per_motor_rev": 1e12})")),
+                  "$.encoder.counts_per_motor_rev", "must be in [1, ");
+  EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"wheel_slip_fraction": 1})")),
+                  "$.disturbances.wheel_slip_fraction", "must be in [0, 1) (got 1)");
   EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"wheel_slip_left_extra": -0.1})")),
                   "$.disturbances.wheel_slip_left_extra", "must be in [0, 1)");
-  EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"wheel_slip_fraction": 0.6, "wheel_slip_left_extra": 0.5})")),
-                  "$.disturbances.wheel_slip_left_extra", "must be < 1");
+  EXPECT_ERROR_AT(
+      error_of(doc(R"("disturbances": {"wheel_slip_fraction": 0.6, "wheel_slip_left_extra": 0.5})")),
+      "$.disturbances.wheel_slip_left_extra", "must be < 1");
   EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"encoder_noise_counts_std": -1})")),
                   "$.disturbances.encoder_noise_counts_std", "must be >= 0");
-  EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"slip_start_s": 10, "slip_end_s": 5})")), "$.disturbances.slip_end_s",
-                  "must be >= slip_start_s (10), got 5");
+  EXPECT_ERROR_AT(error_of(doc(R"("disturbances": {"slip_start_s": 10, "slip_end_s": 5})")),
+                  "$.disturbances.slip_end_s", "must be >= slip_start_s (10), got 5");
   EXPECT_ERROR_AT(error_of(doc(R"("name": "")")), "$.name", "must not be empty");
   EXPECT_ERROR_AT(error_of(doc(R"("name": 1)")), "$.name", "expected a string");
   EXPECT_ERROR_AT(error_of(doc(R"("motor": {})")), "$.motor", "unknown field 'motor'");

@@ -16,7 +16,9 @@ namespace {
 using test::kResources;
 constexpr double kPi = std::numbers::pi;
 
-std::string trajectory_path(const std::string& name) { return kResources + "/trajectories/" + name; }
+std::string trajectory_path(const std::string& name) {
+  return kResources + "/trajectories/" + name;
+}
 
 TEST(Resources, EveryTrajectoryLoadsAndSamples) {
   const QDir dir(QString::fromStdString(kResources + "/trajectories"));
@@ -70,10 +72,10 @@ TEST(Resources, PaperArcs) {
   ASSERT_EQ(s.size(), 473u);
   EXPECT_NEAR(s.back().t_s, 47.2, 1e-9);
   EXPECT_NEAR(s.front().theta_rad, -0.2, 1e-12);
-  EXPECT_NEAR(s[100].omega_radps, 0.025, 1e-12);   // t = 10
-  EXPECT_NEAR(s[200].omega_radps, 0.30, 1e-12);    // t = 20
-  EXPECT_NEAR(s[300].omega_radps, -0.14, 1e-12);   // t = 30
-  EXPECT_NEAR(s[400].omega_radps, 0.287, 1e-12);   // t = 40
+  EXPECT_NEAR(s[100].omega_radps, 0.025, 1e-12);  // t = 10
+  EXPECT_NEAR(s[200].omega_radps, 0.30, 1e-12);   // t = 20
+  EXPECT_NEAR(s[300].omega_radps, -0.14, 1e-12);  // t = 30
+  EXPECT_NEAR(s[400].omega_radps, 0.287, 1e-12);  // t = 40
   // theta at the end: -0.2 + 0.025*15 + 0.30*12 - 0.14*9 + 0.287*11.2
   EXPECT_NEAR(s.back().theta_rad, -0.2 + 0.375 + 3.6 - 1.26 + 0.287 * 11.2, 1e-9);
   for (const auto& r : s) EXPECT_NEAR(r.v_mps, 0.2, 1e-12);

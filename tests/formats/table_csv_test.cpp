@@ -51,7 +51,8 @@ TEST(TableCsv, LongFormWithCommentsBlanksSpacesAndCrLf) {
 TEST(TableCsvErrors, Header) {
   EXPECT_ERROR_AT(error_of(""), "", "no header line");
   EXPECT_ERROR_AT(error_of("# only a comment\n\n"), "", "no header line");
-  EXPECT_ERROR_AT(error_of("# c\nt,y,x\n0,0,0\n"), "line 2", "the header must be 't,x,y' or 't,x,y,dx,dy,ddx,ddy' (got 't,y,x')");
+  EXPECT_ERROR_AT(error_of("# c\nt,y,x\n0,0,0\n"), "line 2",
+                  "the header must be 't,x,y' or 't,x,y,dx,dy,ddx,ddy' (got 't,y,x')");
   EXPECT_ERROR_AT(error_of("t,x,y,dx,dy\n"), "line 1", "the header must be");
   EXPECT_ERROR_AT(error_of("0,0,0\n1,1,1\n"), "line 1", "the header must be");
   EXPECT_ERROR_AT(error_of("T,X,Y\n"), "line 1", "the header must be");
@@ -69,14 +70,16 @@ TEST(TableCsvErrors, Rows) {
   EXPECT_ERROR_AT(error_of(h + "0,0,0\n1,1e999,0\n"), "line 3", "column 'x': '1e999' is out of range");
   EXPECT_ERROR_AT(error_of(h + "0,0,0\n1,1,1\n1,2,2\n"), "line 4",
                   "column 't': t must be strictly increasing (previous row 1, this row 1)");
-  EXPECT_ERROR_AT(error_of(h + "# c\n0,0,0\n\n2,1,1\n1,2,2\n"), "line 6", "column 't': t must be strictly increasing");
+  EXPECT_ERROR_AT(error_of(h + "# c\n0,0,0\n\n2,1,1\n1,2,2\n"), "line 6",
+                  "column 't': t must be strictly increasing");
   EXPECT_ERROR_AT(error_of("t,x,y,dx,dy,ddx,ddy\n0,0,0,1,0,0,0\n1,1,0,1,0,zz,0\n"), "line 3", "column 'ddx'");
   EXPECT_ERROR_AT(error_of("t,x,y,dx,dy,ddx,ddy\n0,0,0,1,0,0\n"), "line 2", "expected 7 columns, got 6");
 }
 
 TEST(TableCsvErrors, TooFewRows) {
   EXPECT_ERROR_AT(error_of("t,x,y\n"), "", "the table has 0 data rows, at least 3 are needed");
-  EXPECT_ERROR_AT(error_of("t,x,y\n0,0,0\n1,1,1\n# end\n"), "line 3", "the table has 2 data rows, at least 3");
+  EXPECT_ERROR_AT(error_of("t,x,y\n0,0,0\n1,1,1\n# end\n"), "line 3",
+                  "the table has 2 data rows, at least 3");
 }
 
 TEST(TableCsvErrors, FileNotFound) {
@@ -99,7 +102,8 @@ TEST(TableCsv, TrajectoryFromTableCsv) {
   EXPECT_NEAR(t.samples[10].theta_rad, std::numbers::pi / 4, 1e-12);
   EXPECT_NEAR(t.samples[10].v_mps, 0.1 * std::sqrt(2.0), 1e-12);  // forward
   EXPECT_FALSE(t.robot_initial.has_value());
-  EXPECT_ERROR_AT(expect_format_error([&] { trajectory_from_table_csv(path, 0.0); }), "", "sample time must be > 0");
+  EXPECT_ERROR_AT(expect_format_error([&] { trajectory_from_table_csv(path, 0.0); }), "",
+                  "sample time must be > 0");
 }
 
 // ---- accuracy of the derivative-free form ------------------------------------------------------
@@ -141,7 +145,8 @@ Accuracy measure_circle(double h_s, bool with_derivatives) {
   for (const auto& s : traj.samples) {
     const double dp = std::hypot(s.x_m - R * std::cos(w * s.t_s), s.y_m - R * std::sin(w * s.t_s));
     const double dv = std::abs(s.v_mps - R * w);
-    const double dth = std::abs(std::remainder(s.theta_rad - (w * s.t_s + std::numbers::pi / 2), 2 * std::numbers::pi));
+    const double dth =
+        std::abs(std::remainder(s.theta_rad - (w * s.t_s + std::numbers::pi / 2), 2 * std::numbers::pi));
     const double dw = std::abs(s.omega_radps - w);
     const double d_end = std::min(s.t_s, t_end - s.t_s);
     if (d_end >= 5.0) {
@@ -156,20 +161,23 @@ Accuracy measure_circle(double h_s, bool with_derivatives) {
     a.end_omega_radps = std::max(a.end_omega_radps, dw);
     const double bands[4] = {0.5, 1.0, 2.0, 5.0};
     for (int b = 0; b < 4; ++b) {
-      if (d_end < bands[b] && (b == 0 || d_end >= bands[b - 1])) a.omega_by_band[b] = std::max(a.omega_by_band[b], dw);
+      if (d_end < bands[b] && (b == 0 || d_end >= bands[b - 1]))
+        a.omega_by_band[b] = std::max(a.omega_by_band[b], dw);
     }
   }
   return a;
 }
 
 void print(const char* label, double h, const Accuracy& a) {
-  std::printf("[accuracy] %-18s h=%-4g interior (>= 5 s from the ends): |dp|=%.2e m |dv|=%.2e m/s |dtheta|=%.2e rad "
-              "|domega|=%.2e rad/s\n",
-              label, h, a.interior_position_m, a.interior_v_mps, a.interior_theta_rad, a.interior_omega_radps);
-  std::printf("[accuracy] %-18s h=%-4g whole lap: |dp|=%.2e m |dv|=%.2e m/s |dtheta|=%.2e rad |domega|=%.2e rad/s; "
-              "|domega| at <0.5 s from an end %.2e, 0.5-1 s %.2e, 1-2 s %.2e, 2-5 s %.2e\n",
-              label, h, a.end_position_m, a.end_v_mps, a.end_theta_rad, a.end_omega_radps, a.omega_by_band[0],
-              a.omega_by_band[1], a.omega_by_band[2], a.omega_by_band[3]);
+  std::printf(
+      "[accuracy] %-18s h=%-4g interior (>= 5 s from the ends): |dp|=%.2e m |dv|=%.2e m/s |dtheta|=%.2e rad "
+      "|domega|=%.2e rad/s\n",
+      label, h, a.interior_position_m, a.interior_v_mps, a.interior_theta_rad, a.interior_omega_radps);
+  std::printf(
+      "[accuracy] %-18s h=%-4g whole lap: |dp|=%.2e m |dv|=%.2e m/s |dtheta|=%.2e rad |domega|=%.2e rad/s; "
+      "|domega| at <0.5 s from an end %.2e, 0.5-1 s %.2e, 1-2 s %.2e, 2-5 s %.2e\n",
+      label, h, a.end_position_m, a.end_v_mps, a.end_theta_rad, a.end_omega_radps, a.omega_by_band[0],
+      a.omega_by_band[1], a.omega_by_band[2], a.omega_by_band[3]);
 }
 
 TEST(TableCsvAccuracy, CircleWithoutDerivatives) {

@@ -34,12 +34,12 @@ inline bool contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
 }
 
-#define EXPECT_ERROR_AT(error, where_, reason_substring)                                   \
-  do {                                                                                    \
-    const ::ts::formats::FormatError& e_ = (error);                                       \
-    EXPECT_EQ(e_.where(), (where_)) << e_.what();                                         \
-    EXPECT_TRUE(::ts::formats::test::contains(e_.reason(), (reason_substring)))           \
-        << "reason '" << e_.reason() << "' lacks '" << (reason_substring) << "'";         \
+#define EXPECT_ERROR_AT(error, where_, reason_substring)                          \
+  do {                                                                            \
+    const ::ts::formats::FormatError& e_ = (error);                               \
+    EXPECT_EQ(e_.where(), (where_)) << e_.what();                                 \
+    EXPECT_TRUE(::ts::formats::test::contains(e_.reason(), (reason_substring)))   \
+        << "reason '" << e_.reason() << "' lacks '" << (reason_substring) << "'"; \
   } while (0)
 
 /// Writes text to name inside dir; returns the full path.

@@ -23,9 +23,12 @@ std::string doc(const std::string& path, const std::string& extra = "") {
          R"("path": )" + path + "}";
 }
 
-const std::string kStraight = R"({"type": "segments", "segments": [{"type": "straight", "v_mps": 0.1, "duration_s": 2}]})";
+const std::string kStraight =
+    R"({"type": "segments", "segments": [{"type": "straight", "v_mps": 0.1, "duration_s": 2}]})";
 
-std::string segments(const std::string& list) { return R"({"type": "segments", "segments": [)" + list + "]}"; }
+std::string segments(const std::string& list) {
+  return R"({"type": "segments", "segments": [)" + list + "]}";
+}
 
 FormatError error_of(const std::string& json) {
   return expect_format_error([&] { parse_trajectory_json(json, kFile); });
@@ -47,11 +50,11 @@ TEST(TrajectoryFile, MinimalSegmentsWithDefaults) {
 }
 
 TEST(TrajectoryFile, TopLevelFields) {
-  const TrajectoryFile f = parse_trajectory_json(
-      doc(kStraight, R"("name": "N", "description": "D", "sample_time_s": 0.5,
+  const TrajectoryFile f =
+      parse_trajectory_json(doc(kStraight, R"("name": "N", "description": "D", "sample_time_s": 0.5,
                         "reference_start": {"x_m": 1, "y_m": 2, "theta_deg": 90},
                         "robot_initial": {"x_m": -1, "y_m": -2, "theta_rad": 0.25})"),
-      kFile);
+                            kFile);
   EXPECT_EQ(f.name, "N");
   EXPECT_EQ(f.trajectory.name, "N");
   EXPECT_EQ(f.description, "D");
@@ -79,14 +82,14 @@ TEST(TrajectoryFile, SampleTimeOverride) {
 }
 
 TEST(TrajectoryFile, AllSegmentTypes) {
-  const TrajectoryFile f = parse_trajectory_json(
-      doc(segments(R"({"type": "straight", "v_mps": 0.2, "distance_m": 1},
+  const TrajectoryFile f =
+      parse_trajectory_json(doc(segments(R"({"type": "straight", "v_mps": 0.2, "distance_m": 1},
                       {"type": "arc", "v_mps": 0.1, "omega_radps": 0.1, "duration_s": 5},
                       {"type": "turn", "angle_deg": -90, "rate_radps": 0.5},
                       {"type": "turn", "angle_rad": 1.0, "rate_radps": 1.0},
                       {"type": "heading_change", "delta_rad": 0.5},
                       {"type": "straight", "v_mps": -0.1, "duration_s": 1})")),
-      kFile);
+                            kFile);
   const auto& s = f.trajectory.samples;
   // 5 s straight + 5 s arc + pi s turn + 1 s turn + 1 s straight
   EXPECT_NEAR(s.back().t_s, 12.0 + kPi, 0.1 + 1e-9);
@@ -130,8 +133,8 @@ TEST(TrajectoryFile, CircleForwardAndReverse) {
 TEST(TrajectoryFile, CirclePlacementFromReferenceStart) {
   const std::string circle =
       R"({"type": "circle", "center_x_m": 0, "center_y_m": 0, "radius_m": 1, "rate_radps": 0.1, "duration_s": 1})";
-  const TrajectoryFile f =
-      parse_trajectory_json(doc(circle, R"("reference_start": {"x_m": 5, "y_m": 0, "theta_deg": 90})"), kFile);
+  const TrajectoryFile f = parse_trajectory_json(
+      doc(circle, R"("reference_start": {"x_m": 5, "y_m": 0, "theta_deg": 90})"), kFile);
   // The curve starts at (1, 0) in its frame; rotated by 90 degrees and shifted by (5, 0): (5, 1).
   EXPECT_NEAR(f.trajectory.samples.front().x_m, 5.0, 1e-12);
   EXPECT_NEAR(f.trajectory.samples.front().y_m, 1.0, 1e-12);
@@ -148,7 +151,8 @@ TEST(TrajectoryFile, Lissajous) {
 
 TEST(TrajectoryFile, Expression) {
   const TrajectoryFile f = parse_trajectory_json(
-      doc(R"j({"type": "expression", "x": "0.1 * t", "y": "0.3 * sin(0.2 * t)", "t_start_s": 1, "t_end_s": 3})j"), kFile);
+      doc(R"j({"type": "expression", "x": "0.1 * t", "y": "0.3 * sin(0.2 * t)", "t_start_s": 1, "t_end_s": 3})j"),
+      kFile);
   const auto& s = f.trajectory.samples;
   ASSERT_EQ(s.size(), 21u);
   EXPECT_NEAR(s.front().t_s, 0.0, 1e-12);  // sample times start at 0
@@ -194,7 +198,9 @@ TEST(TrajectoryFileErrors, FileNotFound) {
 }
 
 TEST(TrajectoryFileErrors, SyntaxErrorGivesLineAndColumn) {
-  const auto e = error_of("{\n  \"format\": \"trackstation.trajectory\",\n  \"version\": 1,\n  \"path\": {\"type\" \"segments\"}\n}");
+  const auto e = error_of(
+      "{\n  \"format\": \"trackstation.trajectory\",\n  \"version\": 1,\n  \"path\": {\"type\" "
+      "\"segments\"}\n}");
   EXPECT_EQ(e.file(), kFile);
   EXPECT_EQ(e.where(), "line 4, column 20");
   EXPECT_TRUE(contains(e.reason(), "not valid JSON")) << e.reason();
@@ -205,7 +211,8 @@ TEST(TrajectoryFileErrors, EmptyAndNonObjectDocuments) {
   // Qt reports where its parser stopped, which can be just after the offending character.
   EXPECT_TRUE(contains(error_of("").where(), "line 1, column ")) << error_of("").where();
   EXPECT_ERROR_AT(error_of("[]"), "$", "must be a JSON object");
-  EXPECT_TRUE(contains(error_of("42").where(), "line 1, column ")) << error_of("42").where();  // not a document
+  EXPECT_TRUE(contains(error_of("42").where(), "line 1, column "))
+      << error_of("42").where();  // not a document
 }
 
 TEST(TrajectoryFileErrors, FormatAndVersion) {
@@ -217,10 +224,10 @@ TEST(TrajectoryFileErrors, FormatAndVersion) {
                   "missing required field 'version'");
   EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.trajectory", "version": 2, "path": {}})"), "$.version",
                   "unsupported version 2 (this build reads 1)");
-  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.trajectory", "version": 1.5, "path": {}})"), "$.version",
-                  "unsupported version 1.5 (this build reads 1)");
-  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.trajectory", "version": "1", "path": {}})"), "$.version",
-                  "expected a number, got a string");
+  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.trajectory", "version": 1.5, "path": {}})"),
+                  "$.version", "unsupported version 1.5 (this build reads 1)");
+  EXPECT_ERROR_AT(error_of(R"({"format": "trackstation.trajectory", "version": "1", "path": {}})"),
+                  "$.version", "expected a number, got a string");
 }
 
 TEST(TrajectoryFileErrors, TopLevel) {
@@ -229,7 +236,8 @@ TEST(TrajectoryFileErrors, TopLevel) {
   EXPECT_ERROR_AT(error_of(doc("[]")), "$.path", "expected an object, got an array");
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("nmae": "x")")), "$.nmae", "unknown field 'nmae'");
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("name": 5)")), "$.name", "expected a string, got a number");
-  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("sample_time_s": 0)")), "$.sample_time_s", "must be > 0 (got 0)");
+  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("sample_time_s": 0)")), "$.sample_time_s",
+                  "must be > 0 (got 0)");
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("sample_time_s": -0.1)")), "$.sample_time_s", "must be > 0");
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("sample_time_s": null)")), "$.sample_time_s",
                   "expected a number, got null");
@@ -238,24 +246,28 @@ TEST(TrajectoryFileErrors, TopLevel) {
 TEST(TrajectoryFileErrors, Poses) {
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("reference_start": {"x_m": 0, "y_m": 0})")), "$.reference_start",
                   "give 'theta_rad' or 'theta_deg'");
-  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("reference_start": {"x_m": 0, "y_m": 0, "theta_rad": 0, "theta_deg": 0})")),
-                  "$.reference_start.theta_deg", "not both");
-  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("robot_initial": {"x_m": 0, "theta_rad": 0})")), "$.robot_initial.y_m",
-                  "missing required field 'y_m'");
-  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("robot_initial": {"x_m": 0, "y_m": 0, "theta_rad": 0, "z_m": 1})")),
-                  "$.robot_initial.z_m", "unknown field 'z_m'");
+  EXPECT_ERROR_AT(
+      error_of(doc(kStraight, R"("reference_start": {"x_m": 0, "y_m": 0, "theta_rad": 0, "theta_deg": 0})")),
+      "$.reference_start.theta_deg", "not both");
+  EXPECT_ERROR_AT(error_of(doc(kStraight, R"("robot_initial": {"x_m": 0, "theta_rad": 0})")),
+                  "$.robot_initial.y_m", "missing required field 'y_m'");
+  EXPECT_ERROR_AT(
+      error_of(doc(kStraight, R"("robot_initial": {"x_m": 0, "y_m": 0, "theta_rad": 0, "z_m": 1})")),
+      "$.robot_initial.z_m", "unknown field 'z_m'");
   EXPECT_ERROR_AT(error_of(doc(kStraight, R"("robot_initial": [0, 0, 0])")), "$.robot_initial",
                   "expected an object, got an array");
 }
 
 TEST(TrajectoryFileErrors, PathType) {
   EXPECT_ERROR_AT(error_of(doc(R"({"segments": []})")), "$.path.type", "missing required field 'type'");
-  EXPECT_ERROR_AT(error_of(doc(R"({"type": "spline"})")), "$.path.type",
-                  "unknown path type 'spline' (accepted: segments, arc_sequence, circle, lissajous, expression, table)");
+  EXPECT_ERROR_AT(
+      error_of(doc(R"({"type": "spline"})")), "$.path.type",
+      "unknown path type 'spline' (accepted: segments, arc_sequence, circle, lissajous, expression, table)");
 }
 
 TEST(TrajectoryFileErrors, Segments) {
-  EXPECT_ERROR_AT(error_of(doc(R"({"type": "segments"})")), "$.path.segments", "missing required field 'segments'");
+  EXPECT_ERROR_AT(error_of(doc(R"({"type": "segments"})")), "$.path.segments",
+                  "missing required field 'segments'");
   EXPECT_ERROR_AT(error_of(doc(R"({"type": "segments", "segments": {}})")), "$.path.segments",
                   "expected an array, got an object");
   EXPECT_ERROR_AT(error_of(doc(segments(""))), "$.path.segments", "must contain at least one segment");
@@ -269,28 +281,31 @@ TEST(TrajectoryFileErrors, Segments) {
                   "$.path.segments[2].duration_s", "must be > 0 (got 0)");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "durtion_s": 20})"))),
                   "$.path.segments[0].durtion_s", "unknown field 'durtion_s'");
-  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "duration_s": 20})"))), "$.path.segments[0].v_mps",
-                  "missing required field 'v_mps'");
+  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "duration_s": 20})"))),
+                  "$.path.segments[0].v_mps", "missing required field 'v_mps'");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": "fast", "duration_s": 20})"))),
                   "$.path.segments[0].v_mps", "expected a number, got a string");
-  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "duration_s": 1, "distance_m": 1})"))),
-                  "$.path.segments[0].distance_m", "give either 'duration_s' or 'distance_m', not both");
+  EXPECT_ERROR_AT(
+      error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "duration_s": 1, "distance_m": 1})"))),
+      "$.path.segments[0].distance_m", "give either 'duration_s' or 'distance_m', not both");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1})"))), "$.path.segments[0]",
                   "give 'duration_s' or 'distance_m'");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "distance_m": -1})"))),
                   "$.path.segments[0].distance_m", "must be > 0 (got -1)");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0, "distance_m": 1})"))),
                   "$.path.segments[0].v_mps", "must not be zero");
-  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "arc", "v_mps": 0.1, "omega_radps": 0.1, "duration_s": -3})"))),
-                  "$.path.segments[0].duration_s", "must be > 0 (got -3)");
+  EXPECT_ERROR_AT(
+      error_of(doc(segments(R"({"type": "arc", "v_mps": 0.1, "omega_radps": 0.1, "duration_s": -3})"))),
+      "$.path.segments[0].duration_s", "must be > 0 (got -3)");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "arc", "v_mps": 0.1, "duration_s": 3})"))),
                   "$.path.segments[0].omega_radps", "missing required field");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "turn", "angle_deg": 90, "rate_radps": 0})"))),
                   "$.path.segments[0].rate_radps", "must be > 0 (got 0)");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "turn", "angle_deg": 90, "rate_radps": -1})"))),
                   "$.path.segments[0].rate_radps", "must be > 0");
-  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "turn", "angle_deg": 90, "angle_rad": 1, "rate_radps": 1})"))),
-                  "$.path.segments[0].angle_deg", "not both");
+  EXPECT_ERROR_AT(
+      error_of(doc(segments(R"({"type": "turn", "angle_deg": 90, "angle_rad": 1, "rate_radps": 1})"))),
+      "$.path.segments[0].angle_deg", "not both");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "turn", "rate_radps": 1})"))), "$.path.segments[0]",
                   "give 'angle_rad' or 'angle_deg'");
   EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "turn", "angle_rad": 0, "rate_radps": 1})"))),
@@ -308,10 +323,13 @@ TEST(TrajectoryFileErrors, ArcSequence) {
   EXPECT_ERROR_AT(error_of(seq("")), "$.path.rows", "must contain at least one row");
   EXPECT_ERROR_AT(error_of(seq(R"({"until_s": 0, "omega_radps": 0.1})")), "$.path.rows[0].until_s",
                   "must be > 0 (got 0)");
-  EXPECT_ERROR_AT(error_of(seq(R"({"until_s": 15, "omega_radps": 0.1}, {"until_s": 15, "omega_radps": 0.2})")),
-                  "$.path.rows[1].until_s", "must be greater than the previous row's until_s (15), got 15");
-  EXPECT_ERROR_AT(error_of(seq(R"({"until_s": 15, "omega_radps": 0.1}, {"until_s": 27, "omega_radps": 0.2}, {"until_s": 20, "omega_radps": 0})")),
-                  "$.path.rows[2].until_s", "must be greater than the previous row's until_s (27), got 20");
+  EXPECT_ERROR_AT(
+      error_of(seq(R"({"until_s": 15, "omega_radps": 0.1}, {"until_s": 15, "omega_radps": 0.2})")),
+      "$.path.rows[1].until_s", "must be greater than the previous row's until_s (15), got 15");
+  EXPECT_ERROR_AT(
+      error_of(seq(
+          R"({"until_s": 15, "omega_radps": 0.1}, {"until_s": 27, "omega_radps": 0.2}, {"until_s": 20, "omega_radps": 0})")),
+      "$.path.rows[2].until_s", "must be greater than the previous row's until_s (27), got 20");
   EXPECT_ERROR_AT(error_of(seq(R"({"until_s": 15, "omgea_radps": 0.1})")), "$.path.rows[0].omgea_radps",
                   "unknown field 'omgea_radps'");
   EXPECT_ERROR_AT(error_of(doc(R"({"type": "arc_sequence", "rows": [{"until_s": 1, "omega_radps": 0}]})")),
@@ -322,37 +340,44 @@ TEST(TrajectoryFileErrors, Circle) {
   const auto circle = [](const std::string& fields) {
     return doc(R"({"type": "circle", "center_x_m": 0, "center_y_m": 0, )" + fields + "}");
   };
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 0, "rate_radps": 0.1, "duration_s": 10)")), "$.path.radius_m",
-                  "must be > 0 (got 0)");
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": -1, "rate_radps": 0.1, "duration_s": 10)")), "$.path.radius_m",
-                  "must be > 0");
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0, "duration_s": 10)")), "$.path.rate_radps",
-                  "must not be zero");
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 0)")), "$.path.duration_s",
-                  "must be > 0");
+  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 0, "rate_radps": 0.1, "duration_s": 10)")),
+                  "$.path.radius_m", "must be > 0 (got 0)");
+  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": -1, "rate_radps": 0.1, "duration_s": 10)")),
+                  "$.path.radius_m", "must be > 0");
+  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0, "duration_s": 10)")),
+                  "$.path.rate_radps", "must not be zero");
+  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 0)")),
+                  "$.path.duration_s", "must be > 0");
   EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0.1)")), "$.path.duration_s",
                   "missing required field");
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 1, "direction": "backwards")")),
-                  "$.path.direction", "unknown direction 'backwards' (accepted: forward, reverse)");
-  EXPECT_ERROR_AT(error_of(circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 1, "phase_rad": 0, "phase_deg": 0)")),
-                  "$.path.phase_deg", "not both");
+  EXPECT_ERROR_AT(
+      error_of(circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 1, "direction": "backwards")")),
+      "$.path.direction", "unknown direction 'backwards' (accepted: forward, reverse)");
+  EXPECT_ERROR_AT(
+      error_of(
+          circle(R"("radius_m": 1, "rate_radps": 0.1, "duration_s": 1, "phase_rad": 0, "phase_deg": 0)")),
+      "$.path.phase_deg", "not both");
   EXPECT_ERROR_AT(error_of(circle(R"("radius": 1, "rate_radps": 0.1, "duration_s": 1)")), "$.path.radius",
                   "unknown field 'radius'");
 }
 
 TEST(TrajectoryFileErrors, Lissajous) {
   const auto liss = [](const std::string& fields) {
-    return doc(R"({"type": "lissajous", "center_x_m": 0, "center_y_m": 0, "ax_m": 1, "ay_m": 0.5, )" + fields + "}");
+    return doc(R"({"type": "lissajous", "center_x_m": 0, "center_y_m": 0, "ax_m": 1, "ay_m": 0.5, )" +
+               fields + "}");
   };
   EXPECT_ERROR_AT(error_of(liss(R"("fx_radps": 0, "fy_radps": 0.2, "duration_s": 10)")), "$.path.fx_radps",
                   "must not be zero");
-  EXPECT_ERROR_AT(error_of(liss(R"("fx_radps": 0.1, "fy_radps": 0.2, "duration_s": -10)")), "$.path.duration_s",
-                  "must be > 0");
-  EXPECT_ERROR_AT(error_of(liss(R"("fx_radps": 0.1, "duration_s": 10)")), "$.path.fy_radps", "missing required field");
+  EXPECT_ERROR_AT(error_of(liss(R"("fx_radps": 0.1, "fy_radps": 0.2, "duration_s": -10)")),
+                  "$.path.duration_s", "must be > 0");
+  EXPECT_ERROR_AT(error_of(liss(R"("fx_radps": 0.1, "duration_s": 10)")), "$.path.fy_radps",
+                  "missing required field");
 }
 
 TEST(TrajectoryFileErrors, Expression) {
-  const auto expr = [](const std::string& fields) { return doc(R"({"type": "expression", )" + fields + "}"); };
+  const auto expr = [](const std::string& fields) {
+    return doc(R"({"type": "expression", )" + fields + "}");
+  };
   {
     const auto e = error_of(expr(R"("x": "0.1 * t +", "y": "0", "t_end_s": 10)"));
     EXPECT_EQ(e.where(), "$.path.x") << e.what();
@@ -364,7 +389,8 @@ TEST(TrajectoryFileErrors, Expression) {
   }
   EXPECT_EQ(error_of(expr(R"j("x": "t", "y": "foo(t)", "t_end_s": 10)j")).where(), "$.path.y");
   EXPECT_ERROR_AT(error_of(expr(R"("x": "", "y": "t", "t_end_s": 10)")), "$.path.x", "expression is empty");
-  EXPECT_ERROR_AT(error_of(expr(R"("x": 1, "y": "t", "t_end_s": 10)")), "$.path.x", "expected a string, got a number");
+  EXPECT_ERROR_AT(error_of(expr(R"("x": 1, "y": "t", "t_end_s": 10)")), "$.path.x",
+                  "expected a string, got a number");
   EXPECT_ERROR_AT(error_of(expr(R"("x": "t", "y": "t", "t_start_s": 5, "t_end_s": 5)")), "$.path.t_end_s",
                   "must be greater than t_start_s (5), got 5");
   EXPECT_ERROR_AT(error_of(expr(R"("x": "t", "y": "t")")), "$.path.t_end_s", "missing required field");
@@ -378,15 +404,17 @@ TEST(TrajectoryFileErrors, Table) {
 }
 
 TEST(TrajectoryFileErrors, AbsurdSampleCountIsRefused) {
-  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "duration_s": 1e9})"))), "$.path",
-                  "samples");
+  EXPECT_ERROR_AT(error_of(doc(segments(R"({"type": "straight", "v_mps": 0.1, "duration_s": 1e9})"))),
+                  "$.path", "samples");
 }
 
 TEST(TrajectoryFileErrors, CoreRejectionsBecomeFormatErrorsAtPath) {
   // Finite at t_start (so the expression itself is accepted) but not at t = 1 s: the core sampler
   // throws std::invalid_argument, which the reader reports at $.path.
-  EXPECT_ERROR_AT(error_of(doc(R"j({"type": "expression", "x": "t", "y": "sqrt(1 - t)", "t_start_s": 0, "t_end_s": 3})j")),
-                  "$.path", "not finite");
+  EXPECT_ERROR_AT(
+      error_of(
+          doc(R"j({"type": "expression", "x": "t", "y": "sqrt(1 - t)", "t_start_s": 0, "t_end_s": 3})j")),
+      "$.path", "not finite");
 }
 
 // The expression form's numerical derivatives (five-point stencils, step 1e-3 s) on a circle of

@@ -4,12 +4,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <gtest/gtest.h>
+#include <qcustomplot.h>
 #include <QDir>
 #include <QFile>
 #include <QImage>
 #include <QTemporaryDir>
-#include <gtest/gtest.h>
-#include <qcustomplot.h>
 
 namespace {
 
@@ -25,8 +25,12 @@ RunResult synthetic_run(std::size_t n = 201, double dt = 0.1, bool distinct_trut
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
     RunSample s;
-    s.reference = {t, radius * std::cos(w * t - std::numbers::pi / 2), radius * std::sin(w * t - std::numbers::pi / 2) + 1.0,
-                   w * t, v, w};
+    s.reference = {t,
+                   radius * std::cos(w * t - std::numbers::pi / 2),
+                   radius * std::sin(w * t - std::numbers::pi / 2) + 1.0,
+                   w * t,
+                   v,
+                   w};
     const double off = 0.3 * std::exp(-0.3 * t);
     s.pose = {s.reference.x_m, s.reference.y_m - off, s.reference.theta_rad + 0.5 * off};
     s.true_pose = distinct_truth ? ts::core::Pose{s.pose.x_m + 0.01, s.pose.y_m, s.pose.theta_rad} : s.pose;
@@ -205,8 +209,9 @@ TEST(WritePlots, ValidPngsOfRequestedSize) {
   QImage image(QString::fromStdString(defaults[0]));
   EXPECT_EQ(image.size(), QSize(1000, 700));
 
-  const auto ref_files = ts::ui::write_trajectory_plots(
-      ts::ui::make_trajectory_plot_data(synthetic_trajectory(), {}, {}, ""), tmp.path().toStdString(), 800, 500);
+  const auto ref_files =
+      ts::ui::write_trajectory_plots(ts::ui::make_trajectory_plot_data(synthetic_trajectory(), {}, {}, ""),
+                                     tmp.path().toStdString(), 800, 500);
   ASSERT_EQ(ref_files.size(), 2u);
   EXPECT_EQ(QImage(QString::fromStdString(ref_files[1])).size(), QSize(800, 500));
 }

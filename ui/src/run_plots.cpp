@@ -19,10 +19,10 @@ namespace {
 
 // Okabe-Ito palette (distinct for colour-blind readers too).
 const QColor kReferenceColor(40, 40, 40);
-const QColor kRobotColor(0, 114, 178);      // blue
-const QColor kTruthColor(204, 121, 167);    // reddish purple
-const QColor kCommandColor(230, 120, 0);    // orange
-const QColor kMeasuredColor(0, 158, 115);   // bluish green
+const QColor kRobotColor(0, 114, 178);     // blue
+const QColor kTruthColor(204, 121, 167);   // reddish purple
+const QColor kCommandColor(230, 120, 0);   // orange
+const QColor kMeasuredColor(0, 158, 115);  // bluish green
 const QColor kE1Color(0, 114, 178);
 const QColor kE2Color(213, 94, 0);
 const QColor kE3Color(0, 158, 115);
@@ -32,7 +32,9 @@ const QColor kSegmentLineColor(160, 160, 160);
 
 const char* const kFontFamily = "DejaVu Sans";
 
-QVector<double> to_qvector(const std::vector<double>& v) { return QVector<double>(v.begin(), v.end()); }
+QVector<double> to_qvector(const std::vector<double>& v) {
+  return QVector<double>(v.begin(), v.end());
+}
 
 QString title_text(const char* what, const std::string& name, const std::string& settings) {
   QString s = QString::fromUtf8(what) + QString::fromUtf8(" \u2014 ") + QString::fromStdString(name);
@@ -152,8 +154,8 @@ QCPCurve* add_curve(QCPAxisRect* rect, const std::vector<double>& x, const std::
 }
 
 /// Point markers (no line) as a curve so they can sit in the legend.
-QCPCurve* add_markers(QCPAxisRect* rect, const QVector<double>& x, const QVector<double>& y, const QString& name,
-                      const QCPScatterStyle& scatter) {
+QCPCurve* add_markers(QCPAxisRect* rect, const QVector<double>& x, const QVector<double>& y,
+                      const QString& name, const QCPScatterStyle& scatter) {
   auto* curve = new QCPCurve(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
   curve->setData(x, y);
   curve->setName(name);
@@ -163,11 +165,12 @@ QCPCurve* add_markers(QCPAxisRect* rect, const QVector<double>& x, const QVector
 }
 
 /// An arrow of length `length_m` from (x, y) in direction theta: the heading glyph.
-void add_heading_arrow(QCustomPlot& plot, QCPAxisRect* rect, double x, double y, double theta, double length_m,
-                       const QColor& color) {
+void add_heading_arrow(QCustomPlot& plot, QCPAxisRect* rect, double x, double y, double theta,
+                       double length_m, const QColor& color) {
   auto* arrow = new QCPItemLine(&plot);
   arrow->setClipAxisRect(rect);
-  for (QCPItemPosition* p : {arrow->start, arrow->end}) p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+  for (QCPItemPosition* p : {arrow->start, arrow->end})
+    p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
   arrow->start->setCoords(x, y);
   arrow->end->setCoords(x + length_m * std::cos(theta), y + length_m * std::sin(theta));
   arrow->setPen(pen(color, 2.5));
@@ -175,8 +178,8 @@ void add_heading_arrow(QCustomPlot& plot, QCPAxisRect* rect, double x, double y,
 }
 
 /// Grows the box [x_lo, x_hi] x [y_lo, y_hi] to hold the tip of a heading arrow.
-void include_arrow_tip(double& x_lo, double& x_hi, double& y_lo, double& y_hi, double x, double y, double theta,
-                       double length_m) {
+void include_arrow_tip(double& x_lo, double& x_hi, double& y_lo, double& y_hi, double x, double y,
+                       double theta, double length_m) {
   const double tx = x + 1.15 * length_m * std::cos(theta), ty = y + 1.15 * length_m * std::sin(theta);
   x_lo = std::min(x_lo, tx);
   x_hi = std::max(x_hi, tx);
@@ -191,7 +194,8 @@ void add_segment_lines(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<c
     if (segment.t_start_s <= t0 + 1e-9) continue;
     auto* line = new QCPItemStraightLine(&plot);
     line->setClipAxisRect(rect);
-    for (QCPItemPosition* p : {line->point1, line->point2}) p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+    for (QCPItemPosition* p : {line->point1, line->point2})
+      p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
     line->point1->setCoords(segment.t_start_s, 0.0);
     line->point2->setCoords(segment.t_start_s, 1.0);
     line->setPen(pen(kSegmentLineColor, 1, Qt::DashLine));
@@ -233,7 +237,8 @@ QCPRange time_range(const std::vector<double>& t) {
 }
 
 /// Index of the sample at or after each segment start (segment-start markers on a path).
-std::vector<std::size_t> segment_start_indices(const std::vector<double>& t, const std::vector<core::SegmentSpan>& segments) {
+std::vector<std::size_t> segment_start_indices(const std::vector<double>& t,
+                                               const std::vector<core::SegmentSpan>& segments) {
   std::vector<std::size_t> out;
   for (const auto& s : segments) {
     auto it = std::lower_bound(t.begin(), t.end(), s.t_start_s - 1e-9);
@@ -256,8 +261,9 @@ std::vector<QCPAxisRect*> stacked_time_rects(QCustomPlot& plot, QCPLayoutGrid* b
     body->addElement(static_cast<int>(i), 0, rect);
     if (!rects.empty()) {
       // One time axis for all: zooming or panning one moves the others (GUI).
-      QObject::connect(rects.front()->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
-                       rect->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::setRange));
+      QObject::connect(rects.front()->axis(QCPAxis::atBottom),
+                       qOverload<const QCPRange&>(&QCPAxis::rangeChanged), rect->axis(QCPAxis::atBottom),
+                       qOverload<const QCPRange&>(&QCPAxis::setRange));
     }
     rects.push_back(rect);
   }
@@ -319,7 +325,8 @@ void add_path_markers(QCPAxisRect* rect, QCPLegend* legend, const std::vector<do
 
 // ---------------------------------------------------------------------------------------------
 
-RunPlotData make_run_plot_data(const core::RunResult& result, std::string trajectory_name, std::string settings_label) {
+RunPlotData make_run_plot_data(const core::RunResult& result, std::string trajectory_name,
+                               std::string settings_label) {
   RunPlotData d;
   d.trajectory_name = std::move(trajectory_name);
   d.settings_label = std::move(settings_label);
@@ -350,12 +357,14 @@ RunPlotData make_run_plot_data(const core::RunResult& result, std::string trajec
     d.e1_m.push_back(s.control.error.e1_m);
     d.e2_m.push_back(s.control.error.e2_m);
     d.e3_rad.push_back(s.control.error.e3_rad);
-    if (std::hypot(s.true_pose.x_m - s.pose.x_m, s.true_pose.y_m - s.pose.y_m) > 1e-9) d.has_distinct_truth = true;
+    if (std::hypot(s.true_pose.x_m - s.pose.x_m, s.true_pose.y_m - s.pose.y_m) > 1e-9)
+      d.has_distinct_truth = true;
   }
   return d;
 }
 
-TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory, const core::DriveGeometry& geometry,
+TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory,
+                                             const core::DriveGeometry& geometry,
                                              const core::RobotLimits& limits, std::string settings_label) {
   TrajectoryPlotData d;
   d.trajectory_name = trajectory.name;
@@ -382,10 +391,19 @@ TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory,
 void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_min, double y_max) {
   QCPAxisRect* rect = plot.axisRect(0);
   if (rect == nullptr) return;
-  if (!(x_max > x_min)) { x_min -= 0.5; x_max += 0.5; }
-  if (!(y_max > y_min)) { y_min -= 0.5; y_max += 0.5; }
+  if (!(x_max > x_min)) {
+    x_min -= 0.5;
+    x_max += 0.5;
+  }
+  if (!(y_max > y_min)) {
+    y_min -= 0.5;
+    y_max += 0.5;
+  }
   const double margin = 0.06 * std::max(x_max - x_min, y_max - y_min);
-  x_min -= margin; x_max += margin; y_min -= margin; y_max += margin;
+  x_min -= margin;
+  x_max += margin;
+  y_min -= margin;
+  y_max += margin;
   const double cx = 0.5 * (x_min + x_max), cy = 0.5 * (y_min + y_max);
   plot.setViewport(plot.rect());  // a hidden widget gets no resize event
   // The tick labels' widths depend on the ranges and move the axis rect's edges: a few passes
@@ -408,9 +426,10 @@ void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
   QCPCurve* ref = add_curve(rect, data.x_ref_m, data.y_ref_m, QStringLiteral("reference"),
                             pen(kReferenceColor, 1.6, Qt::DashLine));
   ref->addToLegend(legend);
-  QCPCurve* robot = add_curve(rect, data.x_m, data.y_m,
-                              data.has_distinct_truth ? QStringLiteral("robot (odometry)") : QStringLiteral("robot"),
-                              pen(kRobotColor, 2.0));
+  QCPCurve* robot =
+      add_curve(rect, data.x_m, data.y_m,
+                data.has_distinct_truth ? QStringLiteral("robot (odometry)") : QStringLiteral("robot"),
+                pen(kRobotColor, 2.0));
   robot->addToLegend(legend);
   if (data.has_distinct_truth) {
     QCPCurve* truth = add_curve(rect, data.x_true_m, data.y_true_m, QStringLiteral("robot (true)"),
@@ -422,18 +441,23 @@ void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
   auto [x_lo, x_hi] = min_max({&data.x_ref_m, &data.x_m, &data.x_true_m});
   auto [y_lo, y_hi] = min_max({&data.y_ref_m, &data.y_m, &data.y_true_m});
   if (data.size() > 0) {
-    auto* ref_start = add_markers(rect, {data.x_ref_m.front()}, {data.y_ref_m.front()}, QStringLiteral("reference start"),
-                                  QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9));
+    auto* ref_start =
+        add_markers(rect, {data.x_ref_m.front()}, {data.y_ref_m.front()}, QStringLiteral("reference start"),
+                    QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9));
     ref_start->addToLegend(legend);
-    auto* robot_start = add_markers(rect, {data.x_m.front()}, {data.y_m.front()}, QStringLiteral("robot start"),
-                                    QCPScatterStyle(QCPScatterStyle::ssCircle, kRobotColor, Qt::white, 10));
+    auto* robot_start =
+        add_markers(rect, {data.x_m.front()}, {data.y_m.front()}, QStringLiteral("robot start"),
+                    QCPScatterStyle(QCPScatterStyle::ssCircle, kRobotColor, Qt::white, 10));
     robot_start->addToLegend(legend);
     const double length = 0.07 * std::max({x_hi - x_lo, y_hi - y_lo, 0.1});
     add_heading_arrow(plot, rect, data.x_ref_m.back(), data.y_ref_m.back(), data.theta_ref_rad.back(), length,
                       kReferenceColor);
-    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length, kRobotColor);
-    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_ref_m.back(), data.y_ref_m.back(), data.theta_ref_rad.back(), length);
-    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
+    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length,
+                      kRobotColor);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_ref_m.back(), data.y_ref_m.back(),
+                      data.theta_ref_rad.back(), length);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(),
+                      length);
   }
   add_side_note(plot, body, QStringLiteral("arrows: heading at the end"));
   apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
@@ -442,7 +466,8 @@ void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
 void configure_velocity_plot(QCustomPlot& plot, const RunPlotData& data) {
   QCPLayoutGrid* body = reset_plot(plot, title_text("Velocities", data.trajectory_name, data.settings_label));
   const QCPRange tr = time_range(data.t_s);
-  auto rects = stacked_time_rects(plot, body, {QStringLiteral("v [m/s]"), QStringLiteral("\u03c9 [rad/s]")}, tr);
+  auto rects =
+      stacked_time_rects(plot, body, {QStringLiteral("v [m/s]"), QStringLiteral("\u03c9 [rad/s]")}, tr);
   struct Row {
     const std::vector<double>* ref;
     const std::vector<double>* cmd;
@@ -457,14 +482,17 @@ void configure_velocity_plot(QCustomPlot& plot, const RunPlotData& data) {
     QCPLegend* legend = inset_legend(plot, rect, Qt::AlignTop | Qt::AlignRight);
     // Measured: averaged over the interval before each sample (step to the right); commands are
     // held over the interval after (step to the left).
-    add_graph(plot, rect, data.t_s, *rows[i].meas, "measured " + sym, pen(kMeasuredColor, 3.2), QCPGraph::lsStepRight)
+    add_graph(plot, rect, data.t_s, *rows[i].meas, "measured " + sym, pen(kMeasuredColor, 3.2),
+              QCPGraph::lsStepRight)
         ->addToLegend(legend);
-    add_graph(plot, rect, data.t_s, *rows[i].cmd, "commanded " + sym, pen(kCommandColor, 1.4), QCPGraph::lsStepLeft)
-        ->addToLegend(legend);
-    add_graph(plot, rect, data.t_s, *rows[i].ref, "reference " + sym + "\u1d63", pen(kReferenceColor, 1.6, Qt::DashLine),
+    add_graph(plot, rect, data.t_s, *rows[i].cmd, "commanded " + sym, pen(kCommandColor, 1.4),
               QCPGraph::lsStepLeft)
         ->addToLegend(legend);
-    rect->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({rows[i].ref, rows[i].cmd, rows[i].meas}), 0.05));
+    add_graph(plot, rect, data.t_s, *rows[i].ref, "reference " + sym + "\u1d63",
+              pen(kReferenceColor, 1.6, Qt::DashLine), QCPGraph::lsStepLeft)
+        ->addToLegend(legend);
+    rect->axis(QCPAxis::atLeft)
+        ->setRange(padded_range(min_max({rows[i].ref, rows[i].cmd, rows[i].meas}), 0.05));
     add_segment_lines(plot, rect, data.segments, tr.lower);
   }
   plot.setViewport(plot.rect());
@@ -472,11 +500,14 @@ void configure_velocity_plot(QCustomPlot& plot, const RunPlotData& data) {
 }
 
 void configure_error_plot(QCustomPlot& plot, const RunPlotData& data) {
-  QCPLayoutGrid* body = reset_plot(plot, title_text("Tracking error", data.trajectory_name, data.settings_label));
+  QCPLayoutGrid* body =
+      reset_plot(plot, title_text("Tracking error", data.trajectory_name, data.settings_label));
   const QCPRange tr = time_range(data.t_s);
-  auto rects = stacked_time_rects(plot, body, {QStringLiteral("e\u2081, e\u2082 [m]"), QStringLiteral("e\u2083 [rad]")}, tr);
+  auto rects = stacked_time_rects(
+      plot, body, {QStringLiteral("e\u2081, e\u2082 [m]"), QStringLiteral("e\u2083 [rad]")}, tr);
   QCPLegend* top = inset_legend(plot, rects[0], Qt::AlignTop | Qt::AlignRight);
-  add_graph(plot, rects[0], data.t_s, data.e1_m, QStringLiteral("e\u2081 (along the robot)"), pen(kE1Color, 1.8))
+  add_graph(plot, rects[0], data.t_s, data.e1_m, QStringLiteral("e\u2081 (along the robot)"),
+            pen(kE1Color, 1.8))
       ->addToLegend(top);
   add_graph(plot, rects[0], data.t_s, data.e2_m, QStringLiteral("e\u2082 (lateral)"), pen(kE2Color, 1.8))
       ->addToLegend(top);
@@ -491,10 +522,12 @@ void configure_error_plot(QCustomPlot& plot, const RunPlotData& data) {
 }
 
 void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& data) {
-  QCPLayoutGrid* body = reset_plot(plot, title_text("Reference path", data.trajectory_name, data.settings_label));
+  QCPLayoutGrid* body =
+      reset_plot(plot, title_text("Reference path", data.trajectory_name, data.settings_label));
   QCPAxisRect* rect = xy_axis_rect(plot, body);
   QCPLegend* legend = side_legend(plot, body);
-  add_curve(rect, data.x_m, data.y_m, QStringLiteral("reference"), pen(kReferenceColor, 1.8))->addToLegend(legend);
+  add_curve(rect, data.x_m, data.y_m, QStringLiteral("reference"), pen(kReferenceColor, 1.8))
+      ->addToLegend(legend);
   add_path_markers(rect, legend, data.t_s, data.x_m, data.y_m, data.segments);
   auto [x_lo, x_hi] = min_max({&data.x_m});
   auto [y_lo, y_hi] = min_max({&data.y_m});
@@ -503,19 +536,25 @@ void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& da
                 QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9))
         ->addToLegend(legend);
     const double length = 0.07 * std::max({x_hi - x_lo, y_hi - y_lo, 0.1});
-    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length, kRobotColor);
-    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length);
+    add_heading_arrow(plot, rect, data.x_m.back(), data.y_m.back(), data.theta_rad.back(), length,
+                      kRobotColor);
+    include_arrow_tip(x_lo, x_hi, y_lo, y_hi, data.x_m.back(), data.y_m.back(), data.theta_rad.back(),
+                      length);
   }
   add_side_note(plot, body, QStringLiteral("arrow: heading at the end"));
   apply_equal_scale(plot, x_lo, x_hi, y_lo, y_hi);
 }
 
 void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& data) {
-  QCPLayoutGrid* body = reset_plot(plot, title_text("Feedforward", data.trajectory_name, data.settings_label));
+  QCPLayoutGrid* body =
+      reset_plot(plot, title_text("Feedforward", data.trajectory_name, data.settings_label));
   const QCPRange tr = time_range(data.t_s);
-  auto rects = stacked_time_rects(
-      plot, body, {QStringLiteral("v\u1d63 [m/s]"), QStringLiteral("\u03c9\u1d63 [rad/s]"), QStringLiteral("wheel [m/s]")}, tr);
-  add_graph(plot, rects[0], data.t_s, data.v_mps, QStringLiteral("v\u1d63"), pen(kRobotColor, 1.8), QCPGraph::lsStepLeft);
+  auto rects = stacked_time_rects(plot, body,
+                                  {QStringLiteral("v\u1d63 [m/s]"), QStringLiteral("\u03c9\u1d63 [rad/s]"),
+                                   QStringLiteral("wheel [m/s]")},
+                                  tr);
+  add_graph(plot, rects[0], data.t_s, data.v_mps, QStringLiteral("v\u1d63"), pen(kRobotColor, 1.8),
+            QCPGraph::lsStepLeft);
   rects[0]->axis(QCPAxis::atLeft)->setRange(padded_range(min_max({&data.v_mps}), 0.05));
   add_graph(plot, rects[1], data.t_s, data.omega_radps, QStringLiteral("\u03c9\u1d63"), pen(kRobotColor, 1.8),
             QCPGraph::lsStepLeft);
@@ -531,7 +570,8 @@ void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& dat
   if (data.max_wheel_speed_mps > 0 && data.size() > 0) {
     const double lim = data.max_wheel_speed_mps;
     const std::vector<double> t2 = {tr.lower, tr.upper};
-    add_graph(plot, rects[2], t2, {lim, lim}, QStringLiteral("limit \u00b1%1 m/s").arg(lim), pen(kLimitColor, 1.2, Qt::DashLine))
+    add_graph(plot, rects[2], t2, {lim, lim}, QStringLiteral("limit \u00b1%1 m/s").arg(lim),
+              pen(kLimitColor, 1.2, Qt::DashLine))
         ->addToLegend(legend);
     add_graph(plot, rects[2], t2, {-lim, -lim}, QString(), pen(kLimitColor, 1.2, Qt::DashLine));
     wheel_mm.first = std::min(wheel_mm.first, -lim);
@@ -550,8 +590,8 @@ void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& dat
 namespace {
 
 template <typename Data>
-RenderedImage render(const char* file_name, void (*configure)(QCustomPlot&, const Data&), const Data& data, int w,
-                     int h) {
+RenderedImage render(const char* file_name, void (*configure)(QCustomPlot&, const Data&), const Data& data,
+                     int w, int h) {
   if (w <= 0 || h <= 0) throw std::invalid_argument("plot size must be positive");
   QCustomPlot plot;
   plot.resize(w, h);
@@ -576,7 +616,8 @@ std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_p
   return out;
 }
 
-std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px, int height_px) {
+std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px,
+                                                   int height_px) {
   std::vector<RenderedImage> out;
   out.push_back(render("reference_xy.png", &configure_reference_xy_plot, data, width_px, height_px));
   out.push_back(render("feedforward.png", &configure_feedforward_plot, data, width_px, height_px));
@@ -603,8 +644,8 @@ std::vector<std::string> write_run_plots(const RunPlotData& data, const std::str
   return write_images(render_run_plots(data, width_px, height_px), dir);
 }
 
-std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir, int width_px,
-                                                int height_px) {
+std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir,
+                                                int width_px, int height_px) {
   return write_images(render_trajectory_plots(data, width_px, height_px), dir);
 }
 

@@ -21,7 +21,11 @@ constexpr Real sign_of(Real value) {
   return value > Real(0) ? Real(1) : (value < Real(0) ? Real(-1) : Real(0));
 }
 
-constexpr double deg_to_rad(double deg) { return deg * std::numbers::pi / 180.0; }
-constexpr double rad_to_deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+constexpr double deg_to_rad(double deg) {
+  return deg * std::numbers::pi / 180.0;
+}
+constexpr double rad_to_deg(double rad) {
+  return rad * 180.0 / std::numbers::pi;
+}
 
 }  // namespace ts::core

@@ -81,9 +81,9 @@ template <typename Real>
 BodyVelocityT<Real> linear_tracking_law(Real v_r_mps, Real omega_r_radps, TrackingErrorT<Real> e,
                                         GainsT<Real> k) {
   using std::cos;
-  const Real v1 = -k.k1 * e.e1_m;                                          // Eq. 17, first row
-  const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;     // Eq. 17, second row
-  return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};               // Eq. 13
+  const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
+  const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
+  return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};            // Eq. 13
 }
 
 struct ControlOutput {

@@ -16,8 +16,8 @@ const char* to_string(LimitKind kind);
 struct Violation {
   LimitKind kind;
   double t_start_s{0};
-  double t_end_s{0};   // inclusive: the last violating sample (or interval end for accelerations)
-  double peak{0};      // largest |value| in the interval [m/s or m/s^2]
+  double t_end_s{0};  // inclusive: the last violating sample (or interval end for accelerations)
+  double peak{0};     // largest |value| in the interval [m/s or m/s^2]
   double limit{0};
   double excess() const { return peak - limit; }
 };

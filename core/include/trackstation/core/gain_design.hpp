@@ -40,10 +40,10 @@ std::array<double, 4> desired_polynomial(double zeta, double wn_radps);
 struct GainDesignReport {
   double v_r_mps{0}, omega_r_radps{0};
   Gains gains;
-  double wn_radps{0};         // Eq. 22 for scheduled gains; for fixed gains the wn they imply, (k1 + k3) / (4 zeta)
+  double wn_radps{0};  // Eq. 22 for scheduled gains; for fixed gains the wn they imply, (k1 + k3) / (4 zeta)
   int controllability_rank{0};
   std::array<std::complex<double>, 3> poles{};
-  bool stable{false};         // every pole strictly in the left half-plane
+  bool stable{false};  // every pole strictly in the left half-plane
   double max_abs_omega_r_radps{0};
   bool wn_covers_omega_r{false};  // wn >= max |omega_r| (Section IV)
 };

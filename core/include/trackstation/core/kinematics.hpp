@@ -53,8 +53,12 @@ constexpr BodyVelocityT<Real> body_from_wheel_speeds(WheelSpeedsT<Real> wheels, 
 }
 
 /// Wheel angular speed [rad/s] from rim speed [m/s] and back.
-constexpr double wheel_radps_from_mps(double rim_mps, double wheel_radius_m) { return rim_mps / wheel_radius_m; }
-constexpr double wheel_mps_from_radps(double radps, double wheel_radius_m) { return radps * wheel_radius_m; }
+constexpr double wheel_radps_from_mps(double rim_mps, double wheel_radius_m) {
+  return rim_mps / wheel_radius_m;
+}
+constexpr double wheel_mps_from_radps(double radps, double wheel_radius_m) {
+  return radps * wheel_radius_m;
+}
 
 /// Eq. 6: time derivative of the pose, (x', y', theta') = (v cos theta, v sin theta, omega).
 template <typename Real>

@@ -11,8 +11,8 @@
 namespace ts::core {
 
 struct MetricsOptions {
-  double settle_band_position_m{0.02};  // settled: position error within this ...
-  double settle_band_heading_rad{0.05}; // ... and |e3| within this, until the segment ends
+  double settle_band_position_m{0.02};   // settled: position error within this ...
+  double settle_band_heading_rad{0.05};  // ... and |e3| within this, until the segment ends
 };
 
 struct SegmentMetrics {

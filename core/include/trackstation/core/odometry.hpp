@@ -10,7 +10,8 @@ namespace ts::core {
 class Odometry {
  public:
   Odometry(DriveGeometry geometry, double counts_per_wheel_rev)
-      : geometry_(geometry), metres_per_count_(2.0 * std::numbers::pi * geometry.wheel_radius_m / counts_per_wheel_rev) {}
+      : geometry_(geometry),
+        metres_per_count_(2.0 * std::numbers::pi * geometry.wheel_radius_m / counts_per_wheel_rev) {}
   void reset(const Pose& pose) { pose_ = pose; }
   /// Advances by the count increments of each wheel since the last update.
   void update(double left_counts_delta, double right_counts_delta) {

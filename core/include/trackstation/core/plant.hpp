@@ -63,8 +63,8 @@ class WheelDrive {
   void reset();
   /// One inner period: setpoint [rad/s] at the wheel, dt_s = 1 / inner_rate_hz.
   void step(double setpoint_radps, double dt_s);
-  double speed_radps() const { return speed_radps_; }        // true wheel speed
-  double angle_rad() const { return angle_rad_; }            // true wheel angle (accumulated)
+  double speed_radps() const { return speed_radps_; }  // true wheel speed
+  double angle_rad() const { return angle_rad_; }      // true wheel angle (accumulated)
   double estimated_speed_radps() const { return filtered_speed_radps_; }
   double voltage_v() const { return voltage_v_; }
   double limited_setpoint_radps() const { return limited_setpoint_radps_; }

@@ -12,13 +12,13 @@ namespace ts::core {
 
 struct RunSample {
   ReferenceSample reference;
-  Pose pose;                 // the pose the controller used at this sample
-  ControlOutput control;     // command, error e1 e2 e3, gains
-  WheelSpeeds wheel_command; // Eqs. 1-2 of the command [m/s]
-  WheelSpeeds wheel_measured;// measured over the interval before this sample [m/s]
-  BodyVelocity measured;     // Eqs. 3-4 of wheel_measured
-  Pose true_pose;            // ground truth (equals pose on the ideal plant)
-  bool saturated{false};     // a limit was hit in the interval before this sample
+  Pose pose;                   // the pose the controller used at this sample
+  ControlOutput control;       // command, error e1 e2 e3, gains
+  WheelSpeeds wheel_command;   // Eqs. 1-2 of the command [m/s]
+  WheelSpeeds wheel_measured;  // measured over the interval before this sample [m/s]
+  BodyVelocity measured;       // Eqs. 3-4 of wheel_measured
+  Pose true_pose;              // ground truth (equals pose on the ideal plant)
+  bool saturated{false};       // a limit was hit in the interval before this sample
 };
 
 struct RunResult {

@@ -45,7 +45,7 @@ struct Trajectory {
 // Segment sequences (and the paper's arc-sequence form, which becomes one).
 
 struct Straight {
-  double v_mps{0};       // negative drives backwards (heading unchanged)
+  double v_mps{0};  // negative drives backwards (heading unchanged)
   double duration_s{0};
   /// A straight covering distance_m (> 0) at speed v_mps (!= 0).
   static Straight for_distance(double v_mps, double distance_m);
@@ -56,8 +56,8 @@ struct Arc {
   double duration_s{0};
 };
 struct TurnInPlace {
-  double angle_rad{0};    // signed: positive turns counter-clockwise
-  double rate_radps{0};   // magnitude of the turn rate (> 0)
+  double angle_rad{0};   // signed: positive turns counter-clockwise
+  double rate_radps{0};  // magnitude of the turn rate (> 0)
 };
 /// An instantaneous change of the reference heading (the paper's square corners): it takes no
 /// time, leaves v_r and omega_r as they are, and the sample at its time already carries it.
@@ -110,7 +110,8 @@ class ParametricCurve {
 /// x = cx + r cos(phase + rate t), y = cy + r sin(phase + rate t); analytic derivatives.
 class CircleCurve final : public ParametricCurve {
  public:
-  CircleCurve(double cx_m, double cy_m, double radius_m, double rate_radps, double phase_rad, double duration_s);
+  CircleCurve(double cx_m, double cy_m, double radius_m, double rate_radps, double phase_rad,
+              double duration_s);
   CurvePoint evaluate(double t_s) const override;
   double t_start_s() const override { return 0.0; }
   double t_end_s() const override { return duration_s_; }

@@ -11,7 +11,9 @@ class FormatError : public std::runtime_error {
  public:
   FormatError(std::string file, std::string where, std::string reason)
       : std::runtime_error(compose(file, where, reason)),
-        file_(std::move(file)), where_(std::move(where)), reason_(std::move(reason)) {}
+        file_(std::move(file)),
+        where_(std::move(where)),
+        reason_(std::move(reason)) {}
   const std::string& file() const { return file_; }
   const std::string& where() const { return where_; }
   const std::string& reason() const { return reason_; }

@@ -14,17 +14,18 @@ inline constexpr const char* kTrajectoryFormat = "trackstation.trajectory";
 inline constexpr int kTrajectoryVersion = 1;
 
 struct TrajectoryFile {
-  std::string path;            // where it was read from
-  std::string name;            // "name", or the file's base name when absent
+  std::string path;  // where it was read from
+  std::string name;  // "name", or the file's base name when absent
   std::string description;
-  double sample_time_s{0.1};   // the sample time used: the override when given, else the file's
-  core::Trajectory trajectory; // sampled at sample_time_s (or the override given to the loader)
+  double sample_time_s{0.1};    // the sample time used: the override when given, else the file's
+  core::Trajectory trajectory;  // sampled at sample_time_s (or the override given to the loader)
 };
 
 /// Reads and samples a trajectory file. sample_time_override_s replaces the file's
 /// sample_time_s when given; it must be > 0 and finite (FormatError at "sample time override"
 /// otherwise). Throws FormatError.
-TrajectoryFile load_trajectory_file(const std::string& path, std::optional<double> sample_time_override_s = {});
+TrajectoryFile load_trajectory_file(const std::string& path,
+                                    std::optional<double> sample_time_override_s = {});
 
 /// Same, from JSON text (path is used in messages, as the default name, and to resolve a table's
 /// relative "file"; with an empty path, relative files are resolved against the current directory).

@@ -27,11 +27,11 @@ struct RunPlotData {
   std::string settings_label;   // "ideal plant, fixed gains": shown in the titles' parentheses
   std::vector<double> t_s;
   std::vector<double> x_ref_m, y_ref_m, theta_ref_rad, v_ref_mps, omega_ref_radps;
-  std::vector<double> x_m, y_m, theta_rad;               // pose the controller used
+  std::vector<double> x_m, y_m, theta_rad;                 // pose the controller used
   std::vector<double> x_true_m, y_true_m, theta_true_rad;  // ground truth
   bool has_distinct_truth{false};  // true pose differs from the controller's pose somewhere (robot plant)
-  std::vector<double> v_cmd_mps, omega_cmd_radps;     // commands
-  std::vector<double> v_meas_mps, omega_meas_radps;   // Eqs. 3-4 of the measured wheel speeds
+  std::vector<double> v_cmd_mps, omega_cmd_radps;    // commands
+  std::vector<double> v_meas_mps, omega_meas_radps;  // Eqs. 3-4 of the measured wheel speeds
   std::vector<double> e1_m, e2_m, e3_rad;
   std::vector<core::SegmentSpan> segments;
   std::size_t size() const { return t_s.size(); }
@@ -51,7 +51,8 @@ struct TrajectoryPlotData {
   std::size_t size() const { return t_s.size(); }
 };
 
-TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory, const core::DriveGeometry& geometry,
+TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory,
+                                             const core::DriveGeometry& geometry,
                                              const core::RobotLimits& limits, std::string settings_label);
 
 // ---------------------------------------------------------------------------------------------
@@ -85,7 +86,8 @@ struct RenderedImage {
 
 /// Builds one QCustomPlot per figure at width_px x height_px and renders it to PNG bytes.
 /// Files: xy.png, velocities.png, errors.png.
-std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px = 1000, int height_px = 700);
+std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px = 1000,
+                                            int height_px = 700);
 /// Files: reference_xy.png, feedforward.png.
 std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px = 1000,
                                                    int height_px = 700);
