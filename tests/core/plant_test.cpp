@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace ts::core {
 namespace {
@@ -34,6 +35,8 @@ TEST(WheelDrive, StepResponseIsOverdampedWithAbout100msRiseTime) {
     previous = y;
   }
   const double rise = t90 - t10;
+  std::printf("wheel speed step 0 -> %.1f rad/s: 10-90%% rise time %.3f s, peak %.4f of the setpoint\n",
+              setpoint, rise, peak / setpoint);
   EXPECT_GT(rise, 0.08);
   EXPECT_LT(rise, 0.12);
   EXPECT_LT(peak, setpoint * 1.005);  // no overshoot beyond encoder quantisation
