@@ -18,6 +18,7 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets PrintSupport)
 find_package(QCustomPlotQt6 REQUIRED)
 
 add_subdirectory(core)      # plain C++: no Qt, no clock
+add_subdirectory(link)
 add_subdirectory(formats)   # file formats (Qt Core): trajectory JSON, robot profile, CSV
 add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot)
 add_subdirectory(app)       # the trackstation executable

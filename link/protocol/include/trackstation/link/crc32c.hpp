@@ -1,0 +1,47 @@
+#pragma once
+// CRC-32C (Castagnoli), the frame check of the link protocol (docs/protocol.md, "CRC").
+//
+//   width 32, poly 0x1EDC6F41 (reflected 0x82F63B78), init 0xFFFFFFFF,
+//   refin true, refout true, xorout 0xFFFFFFFF, check("123456789") = 0xE3069283.
+//
+// Chosen over CRC-16/CCITT-FALSE because a radio link sees burst errors and a 16-bit check lets
+// about 1 in 65536 corrupted frames through; CRC-32C detects every burst up to 32 bits and every
+// 1- to 5-bit error in frames of our size (Castagnoli 1993; also iSCSI, RFC 3720, SCTP, ext4).
+// Table-driven, the 256-entry table generated at compile time; no heap, no exceptions.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace ts::link {
+
+namespace detail {
+inline constexpr std::uint32_t kCrc32cPolyReflected = 0x82F63B78u;
+
+constexpr std::array<std::uint32_t, 256> make_crc32c_table() {
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int bit = 0; bit < 8; ++bit) c = (c & 1u) ? (c >> 1) ^ kCrc32cPolyReflected : (c >> 1);
+    table[i] = c;
+  }
+  return table;
+}
+inline constexpr std::array<std::uint32_t, 256> kCrc32cTable = make_crc32c_table();
+}  // namespace detail
+
+inline constexpr std::uint32_t kCrc32cInit = 0xFFFFFFFFu;
+inline constexpr std::uint32_t kCrc32cXorOut = 0xFFFFFFFFu;
+inline constexpr std::uint32_t kCrc32cCheck = 0xE3069283u;  // crc32c("123456789")
+
+/// Incremental form: state = crc32c_update(kCrc32cInit, ...) ...; result = state ^ kCrc32cXorOut.
+constexpr std::uint32_t crc32c_update(std::uint32_t state, std::span<const std::uint8_t> bytes) {
+  for (const std::uint8_t b : bytes) state = detail::kCrc32cTable[(state ^ b) & 0xFFu] ^ (state >> 8);
+  return state;
+}
+
+/// CRC-32C of a whole buffer.
+std::uint32_t crc32c(std::span<const std::uint8_t> bytes);
+
+}  // namespace ts::link

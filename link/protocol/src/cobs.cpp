@@ -1,0 +1,57 @@
+#include "trackstation/link/cobs.hpp"
+
+namespace ts::link {
+
+// Each block is a code byte c (1..255) followed by c-1 non-zero data bytes. A block with c < 255
+// stands for its data followed by a 0x00 (except the last block); a block with c == 255 carries 254
+// data bytes and no zero. A new block is opened only when another input byte comes, so a run of
+// exactly 254 non-zero bytes ends in 0xFF with no trailing empty block.
+std::optional<std::size_t> cobs_encode(std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {
+  if (out.empty()) return std::nullopt;
+  std::size_t code_at = 0;
+  std::size_t pos = 1;
+  std::uint8_t code = 1;
+  for (const std::uint8_t b : in) {
+    if (code == 0xFF) {  // full block: close it (no implied zero) and open the next
+      out[code_at] = code;
+      if (pos >= out.size()) return std::nullopt;
+      code_at = pos++;
+      code = 1;
+    }
+    if (b == 0) {
+      out[code_at] = code;
+      if (pos >= out.size()) return std::nullopt;
+      code_at = pos++;
+      code = 1;
+    } else {
+      if (pos >= out.size()) return std::nullopt;
+      out[pos++] = b;
+      ++code;
+    }
+  }
+  out[code_at] = code;
+  return pos;
+}
+
+std::optional<std::size_t> cobs_decode(std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {
+  std::size_t i = 0;
+  std::size_t pos = 0;
+  while (i < in.size()) {
+    const std::uint8_t code = in[i++];
+    if (code == 0) return std::nullopt;
+    for (std::uint8_t k = 1; k < code; ++k) {
+      if (i >= in.size()) return std::nullopt;  // truncated block
+      const std::uint8_t b = in[i++];
+      if (b == 0) return std::nullopt;
+      if (pos >= out.size()) return std::nullopt;
+      out[pos++] = b;
+    }
+    if (code != 0xFF && i < in.size()) {
+      if (pos >= out.size()) return std::nullopt;
+      out[pos++] = 0;
+    }
+  }
+  return pos;
+}
+
+}  // namespace ts::link

@@ -1,0 +1,126 @@
+#include "trackstation/link/frame.hpp"
+
+#include "trackstation/link/crc32c.hpp"
+#include "trackstation/link/wire.hpp"
+
+namespace ts::link {
+
+std::optional<std::size_t> encode_raw_frame(const Header& header, std::span<const std::uint8_t> payload,
+                                            std::span<std::uint8_t> out) {
+  if (payload.size() > kMaxPayloadSize) return std::nullopt;
+  const std::size_t n = kHeaderSize + payload.size() + kCrcSize;
+  if (out.size() < n) return std::nullopt;
+  WireWriter w(out);
+  w.u8(header.version);
+  w.u8(static_cast<std::uint8_t>(header.type));
+  w.u8(header.source);
+  w.u8(header.destination);
+  w.u8(header.sequence);
+  for (const std::uint8_t b : payload) w.u8(b);
+  w.u32(crc32c(out.first(kHeaderSize + payload.size())));
+  return w.result();
+}
+
+std::optional<std::size_t> encode_frame(const Header& header, std::span<const std::uint8_t> payload,
+                                        std::span<std::uint8_t> out) {
+  std::array<std::uint8_t, kMaxFrameSize> raw{};
+  const auto raw_size = encode_raw_frame(header, payload, raw);
+  if (!raw_size) return std::nullopt;
+  const auto encoded = cobs_encode(std::span<const std::uint8_t>(raw).first(*raw_size), out);
+  if (!encoded || *encoded >= out.size()) return std::nullopt;
+  out[*encoded] = 0x00;
+  return *encoded + 1;
+}
+
+RawFrameResult parse_raw_frame(std::span<const std::uint8_t> raw) {
+  RawFrameResult r;
+  if (raw.size() < kMinFrameSize) {
+    r.error = RawFrameError::kTooShort;
+    return r;
+  }
+  const auto body = raw.first(raw.size() - kCrcSize);
+  WireReader crc_reader(raw.last(kCrcSize));
+  if (crc32c(body) != crc_reader.u32()) {
+    r.error = RawFrameError::kCrc;
+    return r;
+  }
+  if (raw[0] != kProtocolVersion) {
+    r.error = RawFrameError::kVersion;
+    return r;
+  }
+  r.frame.header.version = raw[0];
+  r.frame.header.type = static_cast<MessageType>(raw[1]);
+  r.frame.header.source = raw[2];
+  r.frame.header.destination = raw[3];
+  r.frame.header.sequence = raw[4];
+  r.frame.payload = body.subspan(kHeaderSize);
+  return r;
+}
+
+void SequenceTracker::observe(std::uint8_t source, std::uint8_t sequence, LinkCounters& counters) {
+  if (seen_.test(source)) {
+    const std::uint8_t last = last_[source];
+    if (sequence == last) {
+      ++counters.duplicates;
+    } else {
+      const auto gap = static_cast<std::uint8_t>(sequence - static_cast<std::uint8_t>(last + 1));
+      if (gap != 0) {
+        ++counters.sequence_gaps;
+        counters.lost_frames += gap;
+      }
+    }
+  }
+  seen_.set(source);
+  last_[source] = sequence;
+}
+
+std::optional<FrameView> Deframer::push(std::uint8_t byte) {
+  ++counters_.bytes;
+  if (byte == 0x00) {
+    const bool had_frame = length_ > 0 && !skipping_;
+    skipping_ = false;
+    if (!had_frame) {
+      length_ = 0;
+      return std::nullopt;  // empty frame (idle delimiters) or end of a skipped oversized one
+    }
+    auto frame = finish();
+    length_ = 0;
+    return frame;
+  }
+  if (skipping_) return std::nullopt;
+  if (length_ == encoded_.size()) {
+    ++counters_.oversized;
+    skipping_ = true;
+    length_ = 0;
+    return std::nullopt;
+  }
+  encoded_[length_++] = byte;
+  return std::nullopt;
+}
+
+std::optional<FrameView> Deframer::finish() {
+  const auto n = cobs_decode(std::span<const std::uint8_t>(encoded_).first(length_), decoded_);
+  if (!n) {
+    ++counters_.cobs_errors;
+    return std::nullopt;
+  }
+  const auto parsed = parse_raw_frame(std::span<const std::uint8_t>(decoded_).first(*n));
+  switch (parsed.error) {
+    case RawFrameError::kTooShort:
+      ++counters_.too_short;
+      return std::nullopt;
+    case RawFrameError::kCrc:
+      ++counters_.crc_errors;
+      return std::nullopt;
+    case RawFrameError::kVersion:
+      ++counters_.bad_version;
+      return std::nullopt;
+    case RawFrameError::kNone:
+      break;
+  }
+  ++counters_.good_frames;
+  sequences_.observe(parsed.frame.header.source, parsed.frame.header.sequence, counters_);
+  return parsed.frame;
+}
+
+}  // namespace ts::link

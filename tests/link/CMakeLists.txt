@@ -1,0 +1,9 @@
+add_executable(ts_link_tests
+  crc32c_test.cpp
+  cobs_test.cpp
+  frame_test.cpp
+  messages_test.cpp
+)
+target_link_libraries(ts_link_tests PRIVATE ts::link_protocol GTest::gtest_main)
+ts_set_warnings(ts_link_tests)
+gtest_discover_tests(ts_link_tests DISCOVERY_TIMEOUT 60)
