@@ -4,6 +4,7 @@ add_library(ts_formats STATIC
   src/trajectory_file.cpp
   src/profile_file.cpp
   src/table_csv.cpp
+  src/json_writer.cpp
 )
 add_library(ts::formats ALIAS ts_formats)
 target_include_directories(ts_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -17,11 +17,17 @@
 #include <QString>
 #include <QStringList>
 
+#include "trackstation/formats/json_writer.hpp"
+
 #include "trackstation/core/controller.hpp"
 #include "trackstation/core/robot_profile.hpp"
 #include "trackstation/core/trajectory.hpp"
 
 namespace ts::app {
+
+using formats::format_shortest;
+using formats::json_escape;
+using formats::JsonWriter;
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
@@ -69,41 +75,8 @@ std::string gains_kind(const core::GainMode& mode);
 
 /// printf("%.17g"): reads back to the same double.
 std::string format_g17(double value);
-/// The shortest text that reads back to the same double ("0.1", "80", "1e-05").
-std::string format_shortest(double value);
 /// For humans: `digits` significant digits ("0.0123").
 std::string format_human(double value, int digits = 4);
-
-/// A JSON document written in the order it is given, two-space indented, numbers in their
-/// shortest round-trip form, non-finite numbers as null. Same calls => same bytes.
-class JsonWriter {
- public:
-  JsonWriter& begin_object();
-  JsonWriter& end_object();
-  JsonWriter& begin_array();
-  JsonWriter& end_array();
-  JsonWriter& key(std::string_view name);
-  JsonWriter& value(double number);
-  JsonWriter& value(std::int64_t number);
-  JsonWriter& value(std::uint64_t number);
-  JsonWriter& value(int number) { return value(static_cast<std::int64_t>(number)); }
-  JsonWriter& value(std::string_view text);
-  JsonWriter& value(const char* text) { return value(std::string_view(text)); }
-  JsonWriter& value(bool flag);
-  JsonWriter& null();
-  JsonWriter& optional(const std::optional<double>& number) { return number ? value(*number) : null(); }
-  /// The document, ending with a newline.
-  std::string str() const { return out_ + "\n"; }
-
- private:
-  void before_value();
-  void newline();
-  std::string out_;
-  std::vector<int> counts_;  // values written so far in each open container
-  bool after_key_{false};
-};
-
-std::string json_escape(std::string_view text);
 
 // ---------------------------------------------------------------------------------------------
 // Outputs: validated before any work, written at the end through QSaveFile.

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "json_reader.hpp"
+#include "trackstation/formats/json_writer.hpp"
 
 namespace ts::formats {
 
@@ -17,55 +18,6 @@ using Check = double (JsonObject::*)(std::string_view, double) const;
 void read_into(const JsonObject& o, std::string_view key, double& field, Check check) {
   if (const std::optional<double> v = o.optional_number(key)) field = (o.*check)(key, *v);
 }
-
-// ---- writer -----------------------------------------------------------------------------------
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-class ObjectWriter {
- public:
-  explicit ObjectWriter(std::string indent) : indent_(std::move(indent)) {}
-  void raw(std::string_view key, const std::string& value) {
-    body_ += (body_.empty() ? "" : ",\n") + indent_ + "  \"" + std::string(key) + "\": " + value;
-  }
-  void number(std::string_view key, double value) { raw(key, detail::number_text(value)); }
-  std::string done() const { return "{\n" + body_ + "\n" + indent_ + "}"; }
-
- private:
-  std::string indent_;
-  std::string body_;
-};
 
 }  // namespace
 
@@ -143,48 +95,44 @@ core::RobotProfile load_profile_file(const std::string& path) {
 }
 
 std::string profile_to_json(const core::RobotProfile& profile) {
-  const std::string inner = "  ";
-  ObjectWriter geometry(inner);
-  geometry.number("wheel_base_m", profile.geometry.wheel_base_m);
-  geometry.number("wheel_radius_m", profile.geometry.wheel_radius_m);
-
-  ObjectWriter limits(inner);
-  limits.number("max_wheel_speed_mps", profile.limits.max_wheel_speed_mps);
-  limits.number("max_wheel_accel_mps2", profile.limits.max_wheel_accel_mps2);
-
+  JsonWriter j;
+  j.begin_object();
+  j.key("format").value(kProfileFormat);
+  j.key("version").value(kProfileVersion);
+  j.key("name").value(profile.name);
+  j.key("geometry").begin_object();
+  j.key("wheel_base_m").value(profile.geometry.wheel_base_m);
+  j.key("wheel_radius_m").value(profile.geometry.wheel_radius_m);
+  j.end_object();
+  j.key("limits").begin_object();
+  j.key("max_wheel_speed_mps").value(profile.limits.max_wheel_speed_mps);
+  j.key("max_wheel_accel_mps2").value(profile.limits.max_wheel_accel_mps2);
+  j.end_object();
   const auto& m = profile.driver;
-  ObjectWriter driver(inner);
-  driver.number("kp_v_per_radps", m.kp_v_per_radps);
-  driver.number("ki_v_per_rad", m.ki_v_per_rad);
-  driver.number("kd_v_s_per_rad", m.kd_v_s_per_rad);
-  driver.number("inner_rate_hz", m.inner_rate_hz);
-  driver.number("supply_v", m.supply_v);
-  driver.number("motor_gain_radps_per_v", m.motor_gain_radps_per_v);
-  driver.number("motor_time_constant_s", m.motor_time_constant_s);
-  driver.number("gear_ratio", m.gear_ratio);
-  driver.number("speed_filter_time_constant_s", m.speed_filter_time_constant_s);
-
-  ObjectWriter encoder(inner);
-  encoder.raw("counts_per_motor_rev", std::to_string(profile.encoder.counts_per_motor_rev));
-
+  j.key("driver").begin_object();
+  j.key("kp_v_per_radps").value(m.kp_v_per_radps);
+  j.key("ki_v_per_rad").value(m.ki_v_per_rad);
+  j.key("kd_v_s_per_rad").value(m.kd_v_s_per_rad);
+  j.key("inner_rate_hz").value(m.inner_rate_hz);
+  j.key("supply_v").value(m.supply_v);
+  j.key("motor_gain_radps_per_v").value(m.motor_gain_radps_per_v);
+  j.key("motor_time_constant_s").value(m.motor_time_constant_s);
+  j.key("gear_ratio").value(m.gear_ratio);
+  j.key("speed_filter_time_constant_s").value(m.speed_filter_time_constant_s);
+  j.end_object();
+  j.key("encoder").begin_object();
+  j.key("counts_per_motor_rev").value(profile.encoder.counts_per_motor_rev);
+  j.end_object();
   const auto& d = profile.disturbances;
-  ObjectWriter disturbances(inner);
-  disturbances.number("encoder_noise_counts_std", d.encoder_noise_counts_std);
-  disturbances.number("wheel_slip_fraction", d.wheel_slip_fraction);
-  disturbances.number("wheel_slip_left_extra", d.wheel_slip_left_extra);
-  disturbances.number("slip_start_s", d.slip_start_s);
-  disturbances.number("slip_end_s", d.slip_end_s);
-
-  ObjectWriter root("");
-  root.raw("format", json_string(kProfileFormat));
-  root.raw("version", std::to_string(kProfileVersion));
-  root.raw("name", json_string(profile.name));
-  root.raw("geometry", geometry.done());
-  root.raw("limits", limits.done());
-  root.raw("driver", driver.done());
-  root.raw("encoder", encoder.done());
-  root.raw("disturbances", disturbances.done());
-  return root.done() + "\n";
+  j.key("disturbances").begin_object();
+  j.key("encoder_noise_counts_std").value(d.encoder_noise_counts_std);
+  j.key("wheel_slip_fraction").value(d.wheel_slip_fraction);
+  j.key("wheel_slip_left_extra").value(d.wheel_slip_left_extra);
+  j.key("slip_start_s").value(d.slip_start_s);
+  j.key("slip_end_s").value(d.slip_end_s);
+  j.end_object();
+  j.end_object();
+  return j.str();
 }
 
 }  // namespace ts::formats
