@@ -7,4 +7,4 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/install-deps.sh
 bash scripts/build.sh build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTS_BUILD_TESTS=OFF -DTS_BUILD_BENCHMARKS=OFF
-exec bash scripts/reproduce-paper.sh "${1:-out/paper}"
+exec bash scripts/reproduce-paper.sh "${1:-$root/out/paper}"
