@@ -127,7 +127,9 @@ std::string ExpressionCurve::describe() const {
 
 // ---------------------------------------------------------------------------------------------
 namespace {
-/// Natural cubic spline second derivatives at the knots (Thomas algorithm).
+/// Cubic spline second derivatives at the knots (Thomas algorithm), with "parabolic runout" end
+/// conditions m_0 = m_1 and m_{n-1} = m_{n-2}: the end intervals are parabolas, so a curved path
+/// keeps its curvature at the ends (a natural spline would force it to zero there).
 std::vector<double> spline_second_derivatives(const std::vector<TableRow>& rows, double TableRow::*value) {
   const std::size_t n = rows.size();
   std::vector<double> m(n, 0.0), c(n, 0.0), d(n, 0.0);
@@ -142,7 +144,9 @@ std::vector<double> spline_second_derivatives(const std::vector<TableRow>& rows,
     cc[i] = h1;
     r[i] = 6.0 * ((rows[i + 1].*value - rows[i].*value) / h1 - (rows[i].*value - rows[i - 1].*value) / h0);
   }
-  // Forward sweep over i = 1..n-2 with m_0 = m_{n-1} = 0.
+  b[1] += rows[1].t_s - rows[0].t_s;              // m_0 = m_1 folded into the first equation
+  b[n - 2] += rows[n - 1].t_s - rows[n - 2].t_s;  // m_{n-1} = m_{n-2} into the last
+  // Forward sweep over i = 1..n-2; the end values follow from the runout conditions.
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const double denom = b[i] - (i > 1 ? a[i] * c[i - 1] : 0.0);
     c[i] = cc[i] / denom;
@@ -152,6 +156,8 @@ std::vector<double> spline_second_derivatives(const std::vector<TableRow>& rows,
     m[i] = d[i] - c[i] * m[i + 1];
     if (i == 1) break;
   }
+  m[0] = m[1];
+  m[n - 1] = m[n - 2];
   return m;
 }
 }  // namespace

@@ -201,6 +201,9 @@ TEST(TableCurve, SplineWithoutDerivativesApproximatesACircle) {
   }
   EXPECT_LT(max_v_err, 1e-6);
   EXPECT_LT(max_w_err, 1e-4);
+  // The ends keep the curvature (a natural spline would give omega_r = 0 there).
+  EXPECT_NEAR(tr.samples.front().omega_radps, 0.2, 1e-3);
+  EXPECT_NEAR(tr.samples.back().omega_radps, 0.2, 1e-3);
   // Between knots too.
   const CurvePoint mid = table.evaluate(10.05);
   EXPECT_NEAR(mid.x_m, std::cos(0.2 * 10.05), 1e-7);

@@ -192,9 +192,10 @@ TEST(TableCsvAccuracy, CircleWithoutDerivatives) {
   EXPECT_LT(a.interior_theta_rad, 1e-7);
   EXPECT_LT(a.interior_omega_radps, 1e-5);
   EXPECT_LT(a.omega_by_band[2], 1e-5);  // already 1 s (10 rows) from an end
-  // Near the ends the natural end condition (x'' = y'' = 0) costs accuracy, mostly in omega_r.
-  EXPECT_LT(a.end_v_mps, 1e-2);
-  EXPECT_LT(a.end_omega_radps, 0.2);
+  // Near the ends the runout end condition keeps the curvature (a natural spline would give
+  // omega_r = 0 there, a 100 % error): the end error stays small.
+  EXPECT_LT(a.end_v_mps, 1e-5);
+  EXPECT_LT(a.end_omega_radps, 1e-4);
 
   // Coarser tables: the error grows with h (the order shows in the printed numbers).
   const Accuracy a5 = measure_circle(0.5, false);

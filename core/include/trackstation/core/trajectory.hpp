@@ -155,8 +155,8 @@ class ExpressionCurve final : public ParametricCurve {
   double t0_, t1_;
 };
 
-/// A sampled table (t, x, y) with optional derivatives. Without derivatives: a natural cubic
-/// spline through the points (C2), differentiated analytically. With (dx, dy) and (ddx, ddy):
+/// A sampled table (t, x, y) with optional derivatives. Without derivatives: a cubic spline
+/// through the points (C2, parabolic-runout ends), differentiated analytically. With (dx, dy) and (ddx, ddy):
 /// quintic Hermite interpolation that matches all three at every row.
 struct TableRow {
   double t_s{0}, x_m{0}, y_m{0};
