@@ -58,6 +58,10 @@ enum class MessageType : std::uint8_t {
   kTelemetryPose = 0x40,
   kTelemetryControl = 0x41,
   kLinkStats = 0x50,
+  kUploadBegin = 0x60,
+  kUploadChunk = 0x61,
+  kUploadAck = 0x62,
+  kUploadResult = 0x63,
 };
 
 struct Header {

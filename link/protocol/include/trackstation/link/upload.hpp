@@ -1,0 +1,237 @@
+#pragma once
+// Trajectory upload over a lossy radio: chunked, windowed, selectively acknowledged, verified by a
+// hash of the whole trajectory. Both ends are plain classes driven by messages and tick(now_ms);
+// no heap, no clock, no exceptions (the robot end runs in the firmware).
+//
+//   station (UploadSender)                         robot (UploadReceiver)
+//   UploadBegin{id, count, Ts, hash}  ---------->  clears its store, answers UploadAck
+//   UploadChunk{id, index, sample} x window ---->  stores each; UploadAck{next_expected, bitmap}
+//   ... chunks unacknowledged after the retransmit timeout are sent again (bounded retries) ...
+//   <----------------------------------------------  UploadResult{id, ok|hash_mismatch, count, hash}
+//   Start{hash}  --------------------------------->  refused unless it holds a complete trajectory
+//                                                    whose hash equals Start's
+//
+// Hash: CRC-32C (crc32c.hpp) over sample_time_ms (u16 LE), sample_count (u16 LE), then every
+// sample's 20-byte wire encoding in index order. Byte layouts: docs/protocol.md ("Upload").
+//
+// Thread: each object is used by one thread (the station's session thread, the robot's main loop).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+
+#include "trackstation/link/frame.hpp"
+
+namespace ts::link {
+
+/// The robot's trajectory capacity (20 bytes each: 80 KiB of the K64F's 256 KiB RAM).
+inline constexpr std::size_t kMaxTrajectorySamples = 4096;
+
+/// One reference sample on the wire: t = index * sample_time. 5 x f32 LE = 20 bytes.
+struct TrajectorySampleWire {
+  static constexpr std::size_t kSize = 20;
+  float x_m = 0, y_m = 0, theta_rad = 0, v_mps = 0, omega_radps = 0;
+  void encode(std::span<std::uint8_t, kSize> out) const;
+  static TrajectorySampleWire decode(std::span<const std::uint8_t, kSize> in);
+  friend bool operator==(const TrajectorySampleWire&, const TrajectorySampleWire&) = default;
+};
+
+/// Hash of a whole trajectory (see the header comment).
+std::uint32_t trajectory_hash(std::uint16_t sample_time_ms, std::span<const TrajectorySampleWire> samples);
+
+/// Station -> robot: a new upload. Payload 9 bytes.
+struct UploadBegin {
+  static constexpr MessageType kType = MessageType::kUploadBegin;
+  static constexpr std::size_t kPayloadSize = 9;
+  std::uint8_t upload_id = 0;        ///< +0 u8, chosen by the station, changes with every upload
+  std::uint16_t sample_count = 0;    ///< +1 u16, 1..kMaxTrajectorySamples
+  std::uint16_t sample_time_ms = 0;  ///< +3 [ms] u16, 1..65535
+  std::uint32_t hash = 0;            ///< +5 u32, trajectory_hash of what follows
+  std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
+  static std::optional<UploadBegin> decode(std::span<const std::uint8_t> in);
+  friend bool operator==(const UploadBegin&, const UploadBegin&) = default;
+};
+
+/// Station -> robot: one sample. Payload 23 bytes (exactly one radio payload).
+struct UploadChunk {
+  static constexpr MessageType kType = MessageType::kUploadChunk;
+  static constexpr std::size_t kPayloadSize = 3 + TrajectorySampleWire::kSize;
+  std::uint8_t upload_id = 0;  ///< +0 u8
+  std::uint16_t index = 0;     ///< +1 u16, 0..sample_count-1
+  TrajectorySampleWire sample; ///< +3 20 bytes
+  std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
+  static std::optional<UploadChunk> decode(std::span<const std::uint8_t> in);
+  friend bool operator==(const UploadChunk&, const UploadChunk&) = default;
+};
+
+/// Robot -> station: every index below next_expected is held; bit i of received_after says whether
+/// index next_expected + 1 + i is held too (selective acknowledgement). Payload 7 bytes.
+struct UploadAck {
+  static constexpr MessageType kType = MessageType::kUploadAck;
+  static constexpr std::size_t kPayloadSize = 7;
+  std::uint8_t upload_id = 0;
+  std::uint16_t next_expected = 0;
+  std::uint32_t received_after = 0;
+  std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
+  static std::optional<UploadAck> decode(std::span<const std::uint8_t> in);
+  friend bool operator==(const UploadAck&, const UploadAck&) = default;
+};
+
+enum class UploadOutcome : std::uint8_t { kOk = 0, kHashMismatch = 1, kTooLarge = 2, kBadBegin = 3 };
+
+/// Robot -> station: the upload is complete (or refused), with the hash the robot computed.
+/// Payload 8 bytes. Sent again whenever a chunk or begin of a finished upload arrives.
+struct UploadResult {
+  static constexpr MessageType kType = MessageType::kUploadResult;
+  static constexpr std::size_t kPayloadSize = 8;
+  std::uint8_t upload_id = 0;
+  UploadOutcome outcome = UploadOutcome::kOk;
+  std::uint16_t sample_count = 0;
+  std::uint32_t hash = 0;
+  std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
+  static std::optional<UploadResult> decode(std::span<const std::uint8_t> in);
+  friend bool operator==(const UploadResult&, const UploadResult&) = default;
+};
+
+/// Station -> robot: start the held trajectory from the given pose (odometry is reset to it);
+/// refused (Status with fault kTrajectoryHash) unless the robot holds a complete trajectory with
+/// this hash. Payload 16 bytes. (Replaces the payload-less Start of messages.hpp.)
+struct StartRun {
+  static constexpr MessageType kType = MessageType::kStart;
+  static constexpr std::size_t kPayloadSize = 16;
+  std::uint32_t trajectory_hash = 0;  ///< +0 u32
+  float initial_x_m = 0;              ///< +4 f32 [m]
+  float initial_y_m = 0;              ///< +8 f32 [m]
+  float initial_theta_rad = 0;        ///< +12 f32 [rad]
+  std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
+  static std::optional<StartRun> decode(std::span<const std::uint8_t> in);
+  friend bool operator==(const StartRun&, const StartRun&) = default;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Station end.
+
+struct UploadConfig {
+  std::uint16_t window = 32;                   ///< chunks in flight at most
+  std::uint32_t retransmit_timeout_ms = 200;   ///< a chunk unacknowledged this long is sent again
+  std::uint16_t max_sends_per_chunk = 20;      ///< then the upload fails (kRetriesExhausted)
+  std::uint32_t begin_retry_ms = 200;          ///< UploadBegin repeated until acknowledged
+  std::uint32_t overall_timeout_ms = 60000;    ///< the whole upload, from the first send
+};
+
+enum class UploadSenderState : std::uint8_t { kBeginning, kSending, kVerifying, kDone, kFailed };
+enum class UploadFailure : std::uint8_t { kNone, kRetriesExhausted, kTimeout, kHashMismatch, kRefused };
+
+struct UploadSenderStats {
+  std::uint32_t chunks_sent = 0;        ///< including retransmissions
+  std::uint32_t retransmissions = 0;
+  std::uint32_t acks_received = 0;
+};
+
+/// What the sender wants transmitted next.
+struct UploadOutgoing {
+  MessageType type;  ///< kUploadBegin or kUploadChunk
+  UploadBegin begin;
+  UploadChunk chunk;
+};
+
+class UploadSender {
+ public:
+  /// samples must outlive the sender. sample_time_ms > 0, 1 <= samples.size() <= kMaxTrajectorySamples.
+  UploadSender(std::span<const TrajectorySampleWire> samples, std::uint16_t sample_time_ms, std::uint8_t upload_id,
+               const UploadConfig& config = {});
+  /// The next message to send now, or nullopt when the window is full or everything is in flight.
+  /// Call repeatedly until nullopt each time the transport can take more.
+  std::optional<UploadOutgoing> poll(std::uint32_t now_ms);
+  void on_ack(const UploadAck& ack, std::uint32_t now_ms);
+  void on_result(const UploadResult& result, std::uint32_t now_ms);
+  /// Checks the overall timeout.
+  void tick(std::uint32_t now_ms);
+
+  UploadSenderState state() const { return state_; }
+  UploadFailure failure() const { return failure_; }
+  std::uint32_t hash() const { return hash_; }
+  std::uint16_t acknowledged() const;  ///< samples known to be held by the robot
+  std::uint16_t total() const { return static_cast<std::uint16_t>(samples_.size()); }
+  const UploadSenderStats& stats() const { return stats_; }
+
+ private:
+  // (implementation state: per-chunk last-send time and send count, fixed capacity)
+  std::span<const TrajectorySampleWire> samples_;
+  std::uint16_t sample_time_ms_;
+  std::uint8_t upload_id_;
+  UploadConfig config_;
+  std::uint32_t hash_;
+  UploadSenderState state_ = UploadSenderState::kBeginning;
+  UploadFailure failure_ = UploadFailure::kNone;
+  UploadSenderStats stats_;
+  std::optional<std::uint32_t> started_ms_;
+  std::uint32_t begin_sent_ms_ = 0;
+  bool begin_sent_ = false;
+  std::uint16_t next_expected_ = 0;  // cumulative ack
+  std::uint16_t next_new_ = 0;       // next never-sent index
+  std::array<std::uint32_t, kMaxTrajectorySamples> last_send_ms_{};
+  std::array<std::uint16_t, kMaxTrajectorySamples> sends_{};
+  std::array<bool, kMaxTrajectorySamples> acked_{};
+};
+
+// ---------------------------------------------------------------------------------------------
+// Robot end.
+
+enum class UploadReceiverState : std::uint8_t { kEmpty, kReceiving, kComplete, kRejected };
+
+class UploadReceiver {
+ public:
+  /// Handles UploadBegin; returns the UploadAck (or, if refused, UploadResult) to send.
+  struct Reply {
+    std::optional<UploadAck> ack;
+    std::optional<UploadResult> result;
+  };
+  Reply on_begin(const UploadBegin& begin);
+  Reply on_chunk(const UploadChunk& chunk);
+
+  UploadReceiverState state() const { return state_; }
+  /// The held trajectory, when state() == kComplete (hash verified).
+  std::span<const TrajectorySampleWire> samples() const;
+  std::uint16_t sample_time_ms() const { return sample_time_ms_; }
+  std::uint32_t hash() const { return hash_; }
+  /// True when a complete, verified trajectory with this hash is held (the Start check).
+  bool holds(std::uint32_t trajectory_hash) const { return state_ == UploadReceiverState::kComplete && hash_ == trajectory_hash; }
+  /// Forget the held trajectory.
+  void clear();
+
+ private:
+  UploadAck make_ack() const;
+  UploadReceiverState state_ = UploadReceiverState::kEmpty;
+  std::uint8_t upload_id_ = 0;
+  std::uint16_t count_ = 0;
+  std::uint16_t sample_time_ms_ = 0;
+  std::uint32_t expected_hash_ = 0;
+  std::uint32_t hash_ = 0;
+  std::uint16_t next_expected_ = 0;
+  std::uint16_t received_ = 0;
+  std::array<TrajectorySampleWire, kMaxTrajectorySamples> samples_{};
+  std::array<bool, kMaxTrajectorySamples> have_{};
+};
+
+// ---------------------------------------------------------------------------------------------
+
+/// Heartbeat watchdog: expired() once no heartbeat has arrived for timeout_ms (0.5 s by default).
+class HeartbeatMonitor {
+ public:
+  explicit HeartbeatMonitor(std::uint32_t timeout_ms = 500) : timeout_ms_(timeout_ms) {}
+  void on_heartbeat(std::uint32_t now_ms) { last_ms_ = now_ms; seen_ = true; }
+  bool expired(std::uint32_t now_ms) const { return !seen_ || now_ms - last_ms_ > timeout_ms_; }
+  std::uint32_t age_ms(std::uint32_t now_ms) const { return seen_ ? now_ms - last_ms_ : UINT32_MAX; }
+  void set_timeout_ms(std::uint32_t t) { timeout_ms_ = t; }
+  std::uint32_t timeout_ms() const { return timeout_ms_; }
+
+ private:
+  std::uint32_t timeout_ms_;
+  std::uint32_t last_ms_ = 0;
+  bool seen_ = false;
+};
+
+}  // namespace ts::link
