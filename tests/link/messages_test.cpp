@@ -82,10 +82,9 @@ TEST(Messages, ParametersRejectBadModeAndNonFiniteGains) {
 
 TEST(Messages, EmptyMessagesRoundTrip) {
   EXPECT_EQ(round_trip(GetParameters{}, address::kStation), GetParameters{});
-  EXPECT_EQ(round_trip(Start{}, address::kStation), Start{});
   EXPECT_EQ(round_trip(Stop{}, address::kStation), Stop{});
   EXPECT_EQ(round_trip(EmergencyStop{}, address::kStation), EmergencyStop{});
-  EXPECT_FALSE(Start::decode(Bytes{0}).has_value());
+  EXPECT_FALSE(Stop::decode(Bytes{0}).has_value());
 }
 
 TEST(Messages, StatusRoundTripAndRejectsUnknownState) {
@@ -151,13 +150,13 @@ TEST(RadioBudget, EveryRadioMessageFitsOnePayload) {
   expect_fits_radio<SetParameters>();
   expect_fits_radio<GetParameters>();
   expect_fits_radio<Parameters>();
-  expect_fits_radio<Start>();
   expect_fits_radio<Stop>();
   expect_fits_radio<EmergencyStop>();
   expect_fits_radio<Status>();
   expect_fits_radio<TelemetryPose>();
   expect_fits_radio<TelemetryControl>();
   expect_fits_radio<LinkStats>();  // serial only, but it fits anyway
+  // StartRun and the upload messages: upload_test.cpp (UploadRadioBudget).
   EXPECT_EQ(raw_frame_size<TelemetryPose>(), 30u);
   EXPECT_EQ(raw_frame_size<TelemetryControl>(), 28u);
 }

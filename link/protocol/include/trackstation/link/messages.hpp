@@ -85,7 +85,8 @@ struct Parameters {
   friend bool operator==(const Parameters&, const Parameters&) = default;
 };
 
-/// Messages without payload: GetParameters, Start, Stop, EmergencyStop.
+/// Messages without payload: GetParameters, Stop, EmergencyStop. (Start is StartRun in upload.hpp: it
+/// carries the trajectory hash and the initial pose.)
 template <MessageType T>
 struct EmptyMessage {
   static constexpr MessageType kType = T;
@@ -98,7 +99,6 @@ struct EmptyMessage {
   friend bool operator==(const EmptyMessage&, const EmptyMessage&) = default;
 };
 using GetParameters = EmptyMessage<MessageType::kGetParameters>;
-using Start = EmptyMessage<MessageType::kStart>;  // the upload item adds the trajectory hash
 using Stop = EmptyMessage<MessageType::kStop>;
 using EmergencyStop = EmptyMessage<MessageType::kEmergencyStop>;
 
@@ -230,12 +230,15 @@ constexpr std::size_t raw_frame_size() {
   return kHeaderSize + Msg::kPayloadSize + kCrcSize;
 }
 
-// The radio budget, checked at compile time for every message that crosses the radio.
+// The radio budget, checked at compile time for every message that crosses the radio (the upload
+// messages and StartRun: upload.hpp). LinkStats is serial only.
 static_assert(raw_frame_size<Hello>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<Heartbeat>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<SetParameters>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<Parameters>() <= kRadioPayloadSize);
-static_assert(raw_frame_size<Start>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<GetParameters>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<Stop>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<EmergencyStop>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<Status>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<TelemetryPose>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<TelemetryControl>() <= kRadioPayloadSize);

@@ -8,13 +8,16 @@
 //   UploadChunk{id, index, sample} x window ---->  stores each; UploadAck{next_expected, bitmap}
 //   ... chunks unacknowledged after the retransmit timeout are sent again (bounded retries) ...
 //   <----------------------------------------------  UploadResult{id, ok|hash_mismatch, count, hash}
-//   Start{hash}  --------------------------------->  refused unless it holds a complete trajectory
-//                                                    whose hash equals Start's
+//   StartRun{hash, pose}  ------------------------>  refused unless it holds a complete trajectory
+//                                                    whose hash equals StartRun's
 //
 // Hash: CRC-32C (crc32c.hpp) over sample_time_ms (u16 LE), sample_count (u16 LE), then every
 // sample's 20-byte wire encoding in index order. Byte layouts: docs/protocol.md ("Upload").
+// Every upload message fits one radio payload (static_asserts at the end), so nothing is fragmented.
 //
 // Thread: each object is used by one thread (the station's session thread, the robot's main loop).
+// Memory: UploadSender about 44 KiB and UploadReceiver about 84 KiB, fixed (no heap): the sender
+// belongs to the station, the receiver is a static object of the robot firmware.
 
 #include <array>
 #include <cstddef>
@@ -23,13 +26,16 @@
 #include <span>
 
 #include "trackstation/link/frame.hpp"
+#include "trackstation/link/messages.hpp"
 
 namespace ts::link {
 
 /// The robot's trajectory capacity (20 bytes each: 80 KiB of the K64F's 256 KiB RAM).
 inline constexpr std::size_t kMaxTrajectorySamples = 4096;
 
-/// One reference sample on the wire: t = index * sample_time. 5 x f32 LE = 20 bytes.
+/// One reference sample on the wire: t = index * sample_time. 5 x f32 LE = 20 bytes, in this order:
+/// +0 x [m], +4 y [m], +8 theta [rad], +12 v [m/s], +16 omega [rad/s]. Bits are carried exactly
+/// (the hash is over them); the robot checks the values (finite, within its limits) before running.
 struct TrajectorySampleWire {
   static constexpr std::size_t kSize = 20;
   float x_m = 0, y_m = 0, theta_rad = 0, v_mps = 0, omega_radps = 0;
@@ -41,7 +47,8 @@ struct TrajectorySampleWire {
 /// Hash of a whole trajectory (see the header comment).
 std::uint32_t trajectory_hash(std::uint16_t sample_time_ms, std::span<const TrajectorySampleWire> samples);
 
-/// Station -> robot: a new upload. Payload 9 bytes.
+/// Station -> robot: a new upload. Payload 9 bytes. The decoder accepts any count and Ts so that the
+/// receiver can answer a bad Begin with UploadResult kTooLarge / kBadBegin.
 struct UploadBegin {
   static constexpr MessageType kType = MessageType::kUploadBegin;
   static constexpr std::size_t kPayloadSize = 9;
@@ -58,9 +65,9 @@ struct UploadBegin {
 struct UploadChunk {
   static constexpr MessageType kType = MessageType::kUploadChunk;
   static constexpr std::size_t kPayloadSize = 3 + TrajectorySampleWire::kSize;
-  std::uint8_t upload_id = 0;  ///< +0 u8
-  std::uint16_t index = 0;     ///< +1 u16, 0..sample_count-1
-  TrajectorySampleWire sample; ///< +3 20 bytes
+  std::uint8_t upload_id = 0;   ///< +0 u8
+  std::uint16_t index = 0;      ///< +1 u16, 0..sample_count-1
+  TrajectorySampleWire sample;  ///< +3 20 bytes
   std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
   static std::optional<UploadChunk> decode(std::span<const std::uint8_t> in);
   friend bool operator==(const UploadChunk&, const UploadChunk&) = default;
@@ -68,6 +75,8 @@ struct UploadChunk {
 
 /// Robot -> station: every index below next_expected is held; bit i of received_after says whether
 /// index next_expected + 1 + i is held too (selective acknowledgement). Payload 7 bytes.
+/// Sent on every 8th new chunk, on any chunk that is out of order or a duplicate, on the Begin, and
+/// when the upload is complete.
 struct UploadAck {
   static constexpr MessageType kType = MessageType::kUploadAck;
   static constexpr std::size_t kPayloadSize = 7;
@@ -79,6 +88,7 @@ struct UploadAck {
   friend bool operator==(const UploadAck&, const UploadAck&) = default;
 };
 
+/// kTooLarge: sample_count > kMaxTrajectorySamples; kBadBegin: sample_count 0 or sample_time_ms 0.
 enum class UploadOutcome : std::uint8_t { kOk = 0, kHashMismatch = 1, kTooLarge = 2, kBadBegin = 3 };
 
 /// Robot -> station: the upload is complete (or refused), with the hash the robot computed.
@@ -97,7 +107,8 @@ struct UploadResult {
 
 /// Station -> robot: start the held trajectory from the given pose (odometry is reset to it);
 /// refused (Status with fault kTrajectoryHash) unless the robot holds a complete trajectory with
-/// this hash. Payload 16 bytes. (Replaces the payload-less Start of messages.hpp.)
+/// this hash (UploadReceiver::holds). Payload 16 bytes. The decoder rejects a non-finite pose.
+/// (Replaces the payload-less Start of messages.hpp; the type stays kStart, 0x20.)
 struct StartRun {
   static constexpr MessageType kType = MessageType::kStart;
   static constexpr std::size_t kPayloadSize = 16;
@@ -113,35 +124,54 @@ struct StartRun {
 // ---------------------------------------------------------------------------------------------
 // Station end.
 
+/// The selective ack reaches next_expected + 32, so a window wider than this would not be acknowledged
+/// chunk by chunk; wider configured windows act as kMaxUploadWindow.
+inline constexpr std::uint16_t kMaxUploadWindow = 33;
+
 struct UploadConfig {
-  std::uint16_t window = 32;                   ///< chunks in flight at most
-  std::uint32_t retransmit_timeout_ms = 200;   ///< a chunk unacknowledged this long is sent again
-  std::uint16_t max_sends_per_chunk = 20;      ///< then the upload fails (kRetriesExhausted)
-  std::uint32_t begin_retry_ms = 200;          ///< UploadBegin repeated until acknowledged
-  std::uint32_t overall_timeout_ms = 60000;    ///< the whole upload, from the first send
+  std::uint16_t window = 32;                  ///< chunks in flight at most (indices next_expected ..)
+  std::uint32_t retransmit_timeout_ms = 200;  ///< a chunk unacknowledged this long is sent again
+  std::uint16_t max_sends_per_chunk = 20;     ///< then the upload fails (kRetriesExhausted); Begin too
+  std::uint32_t begin_retry_ms = 200;         ///< UploadBegin repeated until acknowledged
+  std::uint32_t overall_timeout_ms = 60000;   ///< the whole upload, from the first poll
 };
 
 enum class UploadSenderState : std::uint8_t { kBeginning, kSending, kVerifying, kDone, kFailed };
 enum class UploadFailure : std::uint8_t { kNone, kRetriesExhausted, kTimeout, kHashMismatch, kRefused };
 
 struct UploadSenderStats {
-  std::uint32_t chunks_sent = 0;        ///< including retransmissions
-  std::uint32_t retransmissions = 0;
-  std::uint32_t acks_received = 0;
+  std::uint32_t chunks_sent = 0;           ///< including retransmissions
+  std::uint32_t retransmissions = 0;       ///< chunks sent again (timeout, gap in a selective ack, verifying)
+  std::uint32_t fast_retransmissions = 0;  ///< of those: a later-sent chunk was acknowledged first
+  std::uint32_t acks_received = 0;         ///< acks for this upload
+  std::uint32_t begins_sent = 0;           ///< UploadBegin, including repeats
 };
 
 /// What the sender wants transmitted next.
 struct UploadOutgoing {
-  MessageType type;  ///< kUploadBegin or kUploadChunk
+  MessageType type = MessageType::kUploadBegin;  ///< kUploadBegin or kUploadChunk
   UploadBegin begin;
   UploadChunk chunk;
 };
 
+/// Station end of one upload (make a new sender, with a new upload_id, for the next upload).
+///
+///   kBeginning: UploadBegin, repeated every begin_retry_ms until the first UploadAck of this id.
+///   kSending:   chunks next_expected .. next_expected + window - 1; a chunk is sent again when
+///               retransmit_timeout_ms have passed since its last send, or at once when an ack shows
+///               a chunk sent after it held but not it (the link keeps order: it was lost).
+///   kVerifying: everything acknowledged; waits for UploadResult. With no result for
+///               retransmit_timeout_ms it sends the last chunk again, and the robot repeats its result.
+///   kDone:      result ok with the same hash.  kFailed: see failure().
+/// A chunk (or the Begin) that would need more than max_sends_per_chunk sends fails the upload
+/// (kRetriesExhausted); overall_timeout_ms after the first poll it fails with kTimeout. Acks and
+/// results of other upload ids are ignored. The window should be >= 8 (the robot acks every 8th chunk).
 class UploadSender {
  public:
-  /// samples must outlive the sender. sample_time_ms > 0, 1 <= samples.size() <= kMaxTrajectorySamples.
-  UploadSender(std::span<const TrajectorySampleWire> samples, std::uint16_t sample_time_ms, std::uint8_t upload_id,
-               const UploadConfig& config = {});
+  /// samples must outlive the sender. sample_time_ms > 0, 1 <= samples.size() <= kMaxTrajectorySamples;
+  /// otherwise the sender starts in kFailed with kRefused (what the robot would answer).
+  UploadSender(std::span<const TrajectorySampleWire> samples, std::uint16_t sample_time_ms,
+               std::uint8_t upload_id, const UploadConfig& config = {});
   /// The next message to send now, or nullopt when the window is full or everything is in flight.
   /// Call repeatedly until nullopt each time the transport can take more.
   std::optional<UploadOutgoing> poll(std::uint32_t now_ms);
@@ -153,26 +183,38 @@ class UploadSender {
   UploadSenderState state() const { return state_; }
   UploadFailure failure() const { return failure_; }
   std::uint32_t hash() const { return hash_; }
-  std::uint16_t acknowledged() const;  ///< samples known to be held by the robot
+  std::uint16_t acknowledged() const { return acked_count_; }  ///< samples known to be held by the robot
   std::uint16_t total() const { return static_cast<std::uint16_t>(samples_.size()); }
+  std::uint8_t upload_id() const { return upload_id_; }
   const UploadSenderStats& stats() const { return stats_; }
 
  private:
-  // (implementation state: per-chunk last-send time and send count, fixed capacity)
+  bool finished() const { return state_ == UploadSenderState::kDone || state_ == UploadSenderState::kFailed; }
+  void fail(UploadFailure why);
+  void mark_acked(std::uint16_t index);
+  UploadOutgoing send_chunk(std::uint16_t index, std::uint32_t now_ms);
+
   std::span<const TrajectorySampleWire> samples_;
   std::uint16_t sample_time_ms_;
   std::uint8_t upload_id_;
   UploadConfig config_;
+  std::uint16_t window_;  // config_.window clamped to 1..kMaxUploadWindow
   std::uint32_t hash_;
   UploadSenderState state_ = UploadSenderState::kBeginning;
   UploadFailure failure_ = UploadFailure::kNone;
   UploadSenderStats stats_;
   std::optional<std::uint32_t> started_ms_;
   std::uint32_t begin_sent_ms_ = 0;
-  bool begin_sent_ = false;
-  std::uint16_t next_expected_ = 0;  // cumulative ack
-  std::uint16_t next_new_ = 0;       // next never-sent index
+  std::uint16_t begin_sends_ = 0;
+  std::uint32_t verify_since_ms_ = 0;  // kVerifying: last result request (entry or re-sent last chunk)
+  std::uint16_t next_expected_ = 0;    // lowest unacknowledged index
+  std::uint16_t next_new_ = 0;         // next never-sent index
+  std::uint16_t acked_count_ = 0;
+  std::uint32_t send_serial_ = 0;       // +1 per chunk sent: the link's order of sends
+  std::uint32_t max_acked_serial_ = 0;  // latest send (by serial) known to have arrived
+  bool any_acked_ = false;
   std::array<std::uint32_t, kMaxTrajectorySamples> last_send_ms_{};
+  std::array<std::uint32_t, kMaxTrajectorySamples> last_serial_{};
   std::array<std::uint16_t, kMaxTrajectorySamples> sends_{};
   std::array<bool, kMaxTrajectorySamples> acked_{};
 };
@@ -182,9 +224,20 @@ class UploadSender {
 
 enum class UploadReceiverState : std::uint8_t { kEmpty, kReceiving, kComplete, kRejected };
 
+/// Robot end. Holds at most one trajectory (the last upload).
+///
+///   on_begin: count 0 or Ts 0 -> UploadResult kBadBegin, count > kMaxTrajectorySamples -> kTooLarge
+///             (the state is left as it was). The same Begin again (every field equal): while
+///             receiving, just an ack; once finished, its UploadResult again. Any other Begin starts a
+///             new upload (the held trajectory is forgotten) and is acknowledged.
+///   on_chunk: ignored unless it belongs to the current upload and index < sample_count. Stored the
+///             first time (a duplicate keeps the first copy). Acked on every 8th new chunk, on a chunk
+///             that is not the next in order (a gap, or filling one), on a duplicate, and when the last
+///             one arrives; then the hash is checked: equal -> kComplete + UploadResult kOk, else
+///             kRejected + UploadResult kHashMismatch. A chunk of a finished upload repeats its result.
 class UploadReceiver {
  public:
-  /// Handles UploadBegin; returns the UploadAck (or, if refused, UploadResult) to send.
+  /// What to send back: an UploadAck, an UploadResult, both (ack first) or nothing.
   struct Reply {
     std::optional<UploadAck> ack;
     std::optional<UploadResult> result;
@@ -198,18 +251,22 @@ class UploadReceiver {
   std::uint16_t sample_time_ms() const { return sample_time_ms_; }
   std::uint32_t hash() const { return hash_; }
   /// True when a complete, verified trajectory with this hash is held (the Start check).
-  bool holds(std::uint32_t trajectory_hash) const { return state_ == UploadReceiverState::kComplete && hash_ == trajectory_hash; }
+  bool holds(std::uint32_t trajectory_hash) const {
+    return state_ == UploadReceiverState::kComplete && hash_ == trajectory_hash;
+  }
+  std::uint16_t received() const { return received_; }  ///< distinct chunks held of the current upload
   /// Forget the held trajectory.
   void clear();
 
  private:
   UploadAck make_ack() const;
+  UploadResult make_result() const;
   UploadReceiverState state_ = UploadReceiverState::kEmpty;
   std::uint8_t upload_id_ = 0;
   std::uint16_t count_ = 0;
   std::uint16_t sample_time_ms_ = 0;
-  std::uint32_t expected_hash_ = 0;
-  std::uint32_t hash_ = 0;
+  std::uint32_t expected_hash_ = 0;  // from the Begin
+  std::uint32_t hash_ = 0;           // computed over the held samples once all arrived
   std::uint16_t next_expected_ = 0;
   std::uint16_t received_ = 0;
   std::array<TrajectorySampleWire, kMaxTrajectorySamples> samples_{};
@@ -222,7 +279,10 @@ class UploadReceiver {
 class HeartbeatMonitor {
  public:
   explicit HeartbeatMonitor(std::uint32_t timeout_ms = 500) : timeout_ms_(timeout_ms) {}
-  void on_heartbeat(std::uint32_t now_ms) { last_ms_ = now_ms; seen_ = true; }
+  void on_heartbeat(std::uint32_t now_ms) {
+    last_ms_ = now_ms;
+    seen_ = true;
+  }
   bool expired(std::uint32_t now_ms) const { return !seen_ || now_ms - last_ms_ > timeout_ms_; }
   std::uint32_t age_ms(std::uint32_t now_ms) const { return seen_ ? now_ms - last_ms_ : UINT32_MAX; }
   void set_timeout_ms(std::uint32_t t) { timeout_ms_ = t; }
@@ -233,5 +293,13 @@ class HeartbeatMonitor {
   std::uint32_t last_ms_ = 0;
   bool seen_ = false;
 };
+
+// Every upload message crosses the radio and fits one payload: no fragmentation (docs/protocol.md).
+static_assert(raw_frame_size<UploadBegin>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<UploadChunk>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<UploadAck>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<UploadResult>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<StartRun>() <= kRadioPayloadSize);
+static_assert(UploadChunk::kPayloadSize == kMaxRadioPayload, "one sample per chunk fills the payload");
 
 }  // namespace ts::link
