@@ -3,3 +3,9 @@ add_executable(ts_core_bench core_bench.cpp)
 target_link_libraries(ts_core_bench PRIVATE ts::core benchmark::benchmark)
 target_include_directories(ts_core_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/core)
 ts_set_warnings(ts_core_bench)
+
+# Link (issue 3): deframer throughput, the simulated 2,000-sample upload, the telemetry link budget.
+add_executable(ts_link_bench link_bench.cpp)
+target_link_libraries(ts_link_bench PRIVATE ts::link_protocol benchmark::benchmark)
+target_include_directories(ts_link_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/link)
+ts_set_warnings(ts_link_bench)
