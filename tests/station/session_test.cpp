@@ -1,0 +1,442 @@
+// Session against the scripted FakeTransport: the clock is the test's, the session ticks only when
+// the test calls tick(), and every frame is built with link/protocol.
+#include <gtest/gtest.h>
+
+#include "fake_transport.hpp"
+#include "trackstation/link/station/session.hpp"
+
+namespace ts::link::station {
+namespace {
+
+using test::count_of;
+using test::FakeTransport;
+using test::frame_of;
+
+constexpr std::uint8_t kRobot = address::robot(0);
+
+SessionConfig manual_config() {
+  SessionConfig c;
+  c.tick_interval_ms = 0;  // the test ticks
+  return c;
+}
+
+Hello robot_hello() {
+  Hello h;
+  h.firmware_major = 1;
+  h.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
+  return h;
+}
+
+class SessionTest : public ::testing::Test {
+ protected:
+  SessionTest() : session(transport, manual_config()) {}
+
+  /// Advances the fake clock in 10 ms ticks.
+  void run_for(std::uint64_t ms) {
+    for (std::uint64_t t = 0; t < ms; t += 10) {
+      transport.now += 10;
+      session.tick();
+    }
+  }
+  void handshake() {
+    ASSERT_TRUE(session.start());
+    transport.take_sent();
+    transport.now += 12;
+    transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
+    ASSERT_EQ(session.link_state(), LinkState::kUp);
+    transport.take_sent();  // the first heartbeat
+  }
+
+  FakeTransport transport;
+  Session session;
+  std::uint8_t robot_seq = 0;
+};
+
+TEST_F(SessionTest, HandshakeSendsHelloAndCompletesOnTheRobotsHello) {
+  std::optional<Hello> got;
+  QObject::connect(&session, &Session::handshake_done, [&](const Hello& h) { got = h; });
+  ASSERT_TRUE(session.start());
+  EXPECT_EQ(session.link_state(), LinkState::kHandshaking);
+  auto sent = transport.take_sent();
+  ASSERT_EQ(sent.size(), 1u);
+  ASSERT_TRUE(sent[0].as<Hello>());
+  EXPECT_EQ(sent[0].header.source, address::kStation);
+  EXPECT_EQ(sent[0].header.destination, kRobot);
+
+  transport.now += 25;
+  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->firmware_major, 1);
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
+  ASSERT_TRUE(session.stats().robot.rtt_last_ms);
+  EXPECT_DOUBLE_EQ(*session.stats().robot.rtt_last_ms, 25.0);
+  ASSERT_TRUE(session.stats().robot.hello);
+
+  // Heartbeats at 5 Hz: one right after the handshake, then every 200 ms.
+  transport.take_sent();
+  run_for(1000);
+  sent = transport.take_sent();
+  EXPECT_EQ(count_of<Heartbeat>(sent), 5u);
+  EXPECT_EQ(count_of<Hello>(sent), 0u);
+}
+
+TEST_F(SessionTest, HandshakeRetriesHelloAndFailsAfterTheTimeout) {
+  QString failure;
+  QObject::connect(&session, &Session::handshake_failed, [&](const QString& why) { failure = why; });
+  ASSERT_TRUE(session.start());
+  run_for(2900);
+  EXPECT_TRUE(failure.isEmpty());
+  run_for(200);
+  EXPECT_FALSE(failure.isEmpty());
+  EXPECT_TRUE(failure.contains("no Hello")) << failure.toStdString();
+  const auto sent = transport.take_sent();
+  EXPECT_GE(count_of<Hello>(sent), 6u);  // every 500 ms
+  EXPECT_EQ(count_of<Heartbeat>(sent), 0u);
+}
+
+TEST_F(SessionTest, StartFailsWhenTheTransportCannotOpen) {
+  transport.fail_open = true;
+  EXPECT_FALSE(session.start());
+  EXPECT_EQ(session.link_state(), LinkState::kClosed);
+}
+
+TEST_F(SessionTest, ParametersReadBackEqual) {
+  handshake();
+  ParameterValues v;
+  v.gain_mode = GainMode::kFixed;
+  v.gain_a = 0.8f;
+  v.gain_b = 3.0f;
+  v.gain_c = 0.8f;
+  v.sample_time_ms = 100;
+  v.max_wheel_speed_mmps = 600;
+  v.max_wheel_accel_mmps2 = 1000;
+  std::optional<bool> equal;
+  QObject::connect(&session, &Session::parameters_read_back,
+                   [&](const ParameterValues&, bool e, const QString&) { equal = e; });
+  session.set_parameters(v);
+  const auto sent = transport.take_sent();
+  ASSERT_EQ(sent.size(), 1u);
+  const auto set = sent[0].as<SetParameters>();
+  ASSERT_TRUE(set);
+  EXPECT_EQ(set->values, v);
+  transport.feed(frame_of(Parameters{v}, kRobot, robot_seq++));
+  ASSERT_TRUE(equal);
+  EXPECT_TRUE(*equal);
+}
+
+TEST_F(SessionTest, ParametersReadBackMismatchIsDetected) {
+  handshake();
+  ParameterValues v;
+  v.gain_mode = GainMode::kScheduled;
+  v.gain_a = 0.2f;
+  v.gain_b = 30.0f;
+  v.sample_time_ms = 100;
+  v.max_wheel_speed_mmps = 600;
+  v.max_wheel_accel_mmps2 = 1000;
+  ParameterValues robot = v;
+  robot.gain_b = 29.5f;
+  robot.sample_time_ms = 50;
+  std::optional<bool> equal;
+  QString diffs;
+  QObject::connect(&session, &Session::parameters_read_back,
+                   [&](const ParameterValues&, bool e, const QString& d) {
+                     equal = e;
+                     diffs = d;
+                   });
+  session.set_parameters(v);
+  transport.feed(frame_of(Parameters{robot}, kRobot, robot_seq++));
+  ASSERT_TRUE(equal);
+  EXPECT_FALSE(*equal);
+  EXPECT_TRUE(diffs.contains("gain_b sent 30 read 29.5")) << diffs.toStdString();
+  EXPECT_TRUE(diffs.contains("sample_time_ms sent 100 read 50")) << diffs.toStdString();
+  EXPECT_FALSE(diffs.contains("gain_a"));
+}
+
+TEST_F(SessionTest, SetParametersIsRepeatedAndTimesOut) {
+  handshake();
+  QString failure;
+  QObject::connect(&session, &Session::parameters_failed, [&](const QString& why) { failure = why; });
+  session.set_parameters(ParameterValues{});
+  run_for(3100);
+  EXPECT_GE(count_of<SetParameters>(transport.take_sent()), 9u);
+  EXPECT_TRUE(failure.contains("no Parameters")) << failure.toStdString();
+}
+
+TEST_F(SessionTest, TelemetryHalvesArePairedByTime) {
+  handshake();
+  std::vector<TelemetrySample> got;
+  QObject::connect(&session, &Session::telemetry, [&](const TelemetrySample& s) { got.push_back(s); });
+  TelemetrySample s;
+  s.x_m = 1.234f;
+  s.y_m = -0.5f;
+  s.theta_rad = 0.25f;
+  s.ref_x_m = 1.2f;
+  s.v_cmd_mps = 0.1f;
+  s.omega_cmd_radps = -0.3f;
+  s.wheel_left_mps = 0.09f;
+  s.wheel_right_mps = 0.11f;
+  s.e1_m = 0.01f;
+  s.e2_m = -0.02f;
+  s.e3_rad = 0.003f;
+  s.flags = telemetry_flag::kRunning;
+
+  s.t_ms = 100;
+  transport.feed(frame_of(telemetry_pose(s), kRobot, robot_seq++));
+  EXPECT_TRUE(got.empty());
+  transport.feed(frame_of(telemetry_control(s), kRobot, robot_seq++));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].t_ms, 100u);
+  EXPECT_FLOAT_EQ(got[0].x_m, 1.234f);
+  EXPECT_FLOAT_EQ(got[0].y_m, -0.5f);
+  EXPECT_FLOAT_EQ(got[0].v_cmd_mps, 0.1f);
+  EXPECT_FLOAT_EQ(got[0].wheel_right_mps, 0.11f);
+  EXPECT_FLOAT_EQ(got[0].e3_rad, 0.003f);
+  EXPECT_EQ(got[0].flags, telemetry_flag::kRunning);
+
+  // Control first, then pose; and a lone pose whose control was lost.
+  s.t_ms = 200;
+  transport.feed(frame_of(telemetry_pose(s), kRobot, robot_seq++));  // its control is lost
+  s.t_ms = 300;
+  transport.feed(frame_of(telemetry_control(s), kRobot, robot_seq++));
+  transport.feed(frame_of(telemetry_pose(s), kRobot, robot_seq++));
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[1].t_ms, 300u);
+  for (std::uint32_t t = 400; t <= 2400; t += 100) {
+    s.t_ms = t;
+    transport.feed(frame_of(telemetry_pose(s), kRobot, robot_seq++));
+    transport.feed(frame_of(telemetry_control(s), kRobot, robot_seq++));
+  }
+  EXPECT_EQ(got.size(), 23u);
+  EXPECT_EQ(session.stats().telemetry_samples, 23u);
+  EXPECT_EQ(session.stats().telemetry_unpaired, 1u);  // t = 200
+  EXPECT_EQ(session.robot_state(), RobotState::kRunning);
+  EXPECT_EQ(session.robot_state_source(), StateSource::kTelemetry);
+}
+
+TEST_F(SessionTest, LinkLostAfterOneSecondOfSilenceAndRestoredByTheNextFrame) {
+  handshake();
+  std::vector<LinkState> states;
+  QObject::connect(&session, &Session::link_state_changed,
+                   [&](LinkState s, const QString&) { states.push_back(s); });
+  QString recovered;
+  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
+  run_for(990);
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
+  run_for(30);
+  EXPECT_EQ(session.link_state(), LinkState::kLost);
+  EXPECT_EQ(session.stats().link_losses, 1u);
+  // Heartbeats continue while the port is open (the robot may hear us even if we do not hear it).
+  transport.take_sent();
+  run_for(400);
+  EXPECT_GE(count_of<Heartbeat>(transport.take_sent()), 2u);
+
+  Status st;
+  st.state = RobotState::kRunning;
+  transport.feed(frame_of(st, kRobot, robot_seq++));
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
+  ASSERT_EQ(states.size(), 2u);
+  EXPECT_EQ(states[0], LinkState::kLost);
+  EXPECT_EQ(states[1], LinkState::kUp);
+  EXPECT_EQ(recovered, "link restored; robot state running");
+}
+
+TEST_F(SessionTest, ReconnectAfterTheDeviceCameBackReportsTheRobotStateTruthfully) {
+  handshake();
+  Status running;
+  running.state = RobotState::kRunning;
+  transport.feed(frame_of(running, kRobot, robot_seq++));
+  QString recovered;
+  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
+
+  transport.fail("device gone");
+  EXPECT_EQ(session.link_state(), LinkState::kLost);
+  run_for(2000);
+  EXPECT_TRUE(transport.take_sent().empty());  // nothing written while closed
+
+  transport.come_back();
+  EXPECT_EQ(session.link_state(), LinkState::kHandshaking);
+  EXPECT_EQ(count_of<Hello>(transport.take_sent()), 1u);
+  EXPECT_EQ(session.stats().reconnects, 1u);
+  transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
+  EXPECT_TRUE(recovered.isEmpty());  // the state is not known yet: no claim
+  Status aborted;
+  aborted.state = RobotState::kAborted;
+  aborted.faults = fault::kHeartbeatTimeout;
+  transport.feed(frame_of(aborted, kRobot, robot_seq++));
+  EXPECT_EQ(recovered, "reconnected; robot state aborted (faults: heartbeat timeout)");
+}
+
+TEST_F(SessionTest, ReconnectWithoutNewsSaysTheStateIsUnknown) {
+  handshake();
+  Status running;
+  running.state = RobotState::kRunning;
+  transport.feed(frame_of(running, kRobot, robot_seq++));
+  QString recovered;
+  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
+  transport.fail("device gone");
+  transport.come_back();
+  transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
+  run_for(1100);
+  EXPECT_EQ(recovered, "reconnected; robot state unknown (no Status or telemetry since; last known running)");
+}
+
+TEST_F(SessionTest, BridgeLinkStatsAreParsed) {
+  handshake();
+  std::optional<LinkStats> got;
+  QObject::connect(&session, &Session::bridge_link_stats, [&](const LinkStats& s) { got = s; });
+  LinkStats ls;
+  ls.frames_station_to_robot = 123;
+  ls.frames_robot_to_station = 4567;
+  ls.radio_retries = 89;
+  ls.radio_losses = 3;
+  transport.feed(frame_of(ls, address::kBridge, 0));
+  ASSERT_TRUE(got);
+  EXPECT_EQ(*got, ls);
+  ASSERT_TRUE(session.stats().bridge_reported);
+  EXPECT_EQ(*session.stats().bridge_reported, ls);
+  EXPECT_EQ(session.stats().bridge.frames, 1u);
+  EXPECT_EQ(session.stats().bridge.bytes,
+            static_cast<std::uint64_t>(frame_of(ls, address::kBridge, 0).size()));
+  EXPECT_EQ(session.stats().robot.frames, 1u);  // the Hello
+}
+
+TEST_F(SessionTest, CrcErrorsAreCountedAndTheNextFrameIsDelivered) {
+  handshake();
+  Status st;
+  st.state = RobotState::kLoaded;
+  QByteArray bad = frame_of(st, kRobot, robot_seq++);
+  bad[2] = static_cast<char>(bad[2] ^ 0x10);  // one flipped bit inside the COBS block
+  std::vector<Status> got;
+  QObject::connect(&session, &Session::status_received, [&](const Status& s) { got.push_back(s); });
+  transport.feed(bad);
+  EXPECT_EQ(session.stats().rx.crc_errors, 1u);
+  EXPECT_TRUE(got.empty());
+  transport.feed(frame_of(st, kRobot, robot_seq++));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].state, RobotState::kLoaded);
+  EXPECT_EQ(session.stats().rx.good_frames, 2u);
+}
+
+TEST_F(SessionTest, SequenceGapsCountLossPerNode) {
+  handshake();  // robot sequence 0
+  Heartbeat hb;
+  transport.feed(frame_of(hb, kRobot, 1));
+  transport.feed(frame_of(hb, kRobot, 5));  // 2, 3, 4 lost
+  transport.feed(frame_of(LinkStats{}, address::kBridge, 10));
+  transport.feed(frame_of(LinkStats{}, address::kBridge, 11));
+  EXPECT_EQ(session.stats().robot.lost_frames, 3u);
+  EXPECT_EQ(session.stats().robot.sequence_gaps, 1u);
+  EXPECT_EQ(session.stats().bridge.lost_frames, 0u);
+  EXPECT_EQ(session.stats().robot.heartbeats, 2u);
+}
+
+TEST_F(SessionTest, HeartbeatEchoGivesTheRoundTrip) {
+  handshake();
+  run_for(200);
+  auto sent = transport.take_sent();  // the next heartbeat
+  ASSERT_EQ(sent.size(), 1u);
+  const std::uint8_t seq = sent[0].header.sequence;
+  transport.now += 40;
+  Heartbeat hb;
+  hb.last_seen_sequence = seq;
+  transport.feed(frame_of(hb, kRobot, robot_seq++));
+  ASSERT_TRUE(session.stats().robot.echo_last_ms);
+  EXPECT_DOUBLE_EQ(*session.stats().robot.echo_last_ms, 40.0);
+}
+
+TEST_F(SessionTest, RatesOverTheWindow) {
+  handshake();
+  const QByteArray hb = frame_of(Heartbeat{}, kRobot, 1);
+  for (int i = 0; i < 10; ++i) {
+    transport.feed(frame_of(Heartbeat{}, kRobot, robot_seq++));
+    run_for(100);
+  }
+  // Over the 1 s window: 10 heartbeats (+ the Hello in the first window, which may fall in).
+  EXPECT_NEAR(session.stats().robot.frames_per_s, 10.0, 1.5);
+  EXPECT_NEAR(session.stats().robot.bytes_per_s, 10.0 * hb.size(), 1.5 * hb.size());
+  EXPECT_GT(session.stats().tx_bytes_per_s, 0.0);
+}
+
+TEST_F(SessionTest, StartRunIsConfirmedByStatusOrRefused) {
+  handshake();
+  bool started = false;
+  QString failed;
+  QObject::connect(&session, &Session::run_started, [&] { started = true; });
+  QObject::connect(&session, &Session::start_failed, [&](const QString& w) { failed = w; });
+  session.start_run(0xDEADBEEF, 0.f, -0.5f, 0.f);
+  auto sent = transport.take_sent();
+  ASSERT_EQ(sent.size(), 1u);
+  const auto start = sent[0].as<StartRun>();
+  ASSERT_TRUE(start);
+  EXPECT_EQ(start->trajectory_hash, 0xDEADBEEFu);
+  EXPECT_FLOAT_EQ(start->initial_y_m, -0.5f);
+
+  Status refused;
+  refused.state = RobotState::kLoaded;
+  refused.faults = fault::kTrajectoryHash;
+  transport.feed(frame_of(refused, kRobot, robot_seq++));
+  EXPECT_FALSE(started);
+  EXPECT_TRUE(failed.contains("trajectory hash mismatch")) << failed.toStdString();
+
+  failed.clear();
+  session.start_run(0x1234, 0.f, 0.f, 0.f);
+  run_for(350);  // no answer: StartRun again
+  EXPECT_EQ(count_of<StartRun>(transport.take_sent()), 2u);
+  Status running;
+  running.state = RobotState::kRunning;
+  transport.feed(frame_of(running, kRobot, robot_seq++));
+  EXPECT_TRUE(started);
+  EXPECT_TRUE(failed.isEmpty());
+  run_for(1000);
+  EXPECT_EQ(count_of<StartRun>(transport.take_sent()), 0u);
+}
+
+TEST_F(SessionTest, UploadAgainstARobotEndCompletesWithTheSameHash) {
+  handshake();
+  std::vector<TrajectorySampleWire> samples(100);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    samples[i].x_m = 0.01f * static_cast<float>(i);
+    samples[i].v_mps = 0.1f;
+  }
+  const std::uint32_t expected = trajectory_hash(100, samples);
+  std::optional<bool> ok;
+  std::uint32_t robot_hash = 0;
+  int progress_calls = 0;
+  QObject::connect(&session, &Session::upload_progress, [&](int, int total) {
+    ++progress_calls;
+    EXPECT_EQ(total, 100);
+  });
+  QObject::connect(&session, &Session::upload_finished,
+                   [&](bool o, std::uint32_t, std::uint32_t r, const QString&) {
+                     ok = o;
+                     robot_hash = r;
+                   });
+  ASSERT_TRUE(session.upload(samples, 100));
+
+  UploadReceiver receiver;  // the robot's end, from link/protocol
+  for (int round = 0; round < 200 && !ok; ++round) {
+    for (const auto& s : transport.take_sent()) {
+      UploadReceiver::Reply reply;
+      if (auto b = s.as<UploadBegin>()) reply = receiver.on_begin(*b);
+      if (auto c = s.as<UploadChunk>()) reply = receiver.on_chunk(*c);
+      if (reply.ack) transport.feed(frame_of(*reply.ack, kRobot, robot_seq++));
+      if (reply.result) transport.feed(frame_of(*reply.result, kRobot, robot_seq++));
+    }
+    run_for(10);
+  }
+  ASSERT_TRUE(ok);
+  EXPECT_TRUE(*ok);
+  EXPECT_EQ(robot_hash, expected);
+  EXPECT_TRUE(receiver.holds(expected));
+  EXPECT_GT(progress_calls, 0);
+}
+
+TEST(SessionText, FaultsAreNamed) {
+  EXPECT_EQ(describe_faults(0), "");
+  EXPECT_EQ(describe_faults(fault::kHeartbeatTimeout | fault::kEncoder), "heartbeat timeout, encoder");
+  EXPECT_EQ(describe_faults(0x8000), "unknown 0x8000");
+}
+
+}  // namespace
+}  // namespace ts::link::station
