@@ -82,66 +82,83 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
 }
 
 // ---------------------------------------------------------------------------------------------
-RobotPlant::RobotPlant(const RobotProfile& profile, std::uint64_t seed)
+RobotBody::RobotBody(const RobotProfile& profile, std::uint64_t seed)
     : profile_(profile),
       seed_(seed),
       rng_(seed),
       left_(profile.driver, profile.limits, profile.geometry.wheel_radius_m, profile.counts_per_wheel_rev()),
-      right_(profile.driver, profile.limits, profile.geometry.wheel_radius_m, profile.counts_per_wheel_rev()),
-      odometry_(profile.geometry, profile.counts_per_wheel_rev()) {}
+      right_(profile.driver, profile.limits, profile.geometry.wheel_radius_m,
+             profile.counts_per_wheel_rev()) {}
 
-std::int64_t RobotPlant::encoder_reading(const WheelDrive& wheel) {
+std::int64_t RobotBody::encoder_reading(const WheelDrive& wheel) {
   const double std_counts = profile_.disturbances.encoder_noise_counts_std;
   const std::int64_t count = wheel.encoder_count();
   if (std_counts <= 0.0) return count;
   return count + static_cast<std::int64_t>(std::llround(std_counts * noise_(rng_)));
 }
 
-void RobotPlant::reset(const Pose& pose) {
+void RobotBody::reset(const Pose& pose) {
   rng_.seed(seed_);
   noise_.reset();
   left_.reset();
   right_.reset();
   truth_ = pose;
-  odometry_.reset(pose);
-  measured_wheels_ = {};
-  last_left_reading_ = last_right_reading_ = 0;
+  left_reading_ = right_reading_ = 0;
   time_s_ = 0.0;
   saturated_ = false;
 }
 
-void RobotPlant::advance(const BodyVelocity& command, double dt_s) {
+void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, double dt_s) {
   const DriveGeometry& g = profile_.geometry;
+  const DisturbanceParams& d = profile_.disturbances;
+  const double left_angle0 = left_.angle_rad(), right_angle0 = right_.angle_rad();
+  left_.step(left_setpoint_radps, dt_s);
+  right_.step(right_setpoint_radps, dt_s);
+  saturated_ = left_.saturated() || right_.saturated();
+  // Ground truth: rim travel less slip, as an arc.
+  const bool slipping = time_s_ >= d.slip_start_s && time_s_ < d.slip_end_s;
+  const double slip = slipping ? d.wheel_slip_fraction : 0.0;
+  const double slip_left = slipping ? std::min(1.0, d.wheel_slip_fraction + d.wheel_slip_left_extra) : 0.0;
+  const double dl = (left_.angle_rad() - left_angle0) * g.wheel_radius_m * (1.0 - slip_left);
+  const double dr = (right_.angle_rad() - right_angle0) * g.wheel_radius_m * (1.0 - slip);
+  truth_ = integrate_exact(truth_, BodyVelocity{(dl + dr) / 2.0, (dr - dl) / g.wheel_base_m}, 1.0);
+  // The encoders, read at the inner rate (the encoder task of the firmware).
+  left_reading_ = encoder_reading(left_);
+  right_reading_ = encoder_reading(right_);
+  time_s_ += dt_s;
+}
+
+// ---------------------------------------------------------------------------------------------
+RobotPlant::RobotPlant(const RobotProfile& profile, std::uint64_t seed)
+    : body_(profile, seed), odometry_(profile.geometry, profile.counts_per_wheel_rev()) {}
+
+void RobotPlant::reset(const Pose& pose) {
+  body_.reset(pose);
+  odometry_.reset(pose);
+  measured_wheels_ = {};
+  saturated_ = false;
+}
+
+void RobotPlant::advance(const BodyVelocity& command, double dt_s) {
+  const RobotProfile& profile = body_.profile();
+  const DriveGeometry& g = profile.geometry;
   const WheelSpeeds set_mps = wheel_speeds_from_body(command, g.wheel_base_m);  // Eqs. 1-2
-  const double inner_dt = 1.0 / profile_.driver.inner_rate_hz;
+  const double inner_dt = 1.0 / profile.driver.inner_rate_hz;
   const int steps = std::max(1, static_cast<int>(std::lround(dt_s / inner_dt)));
   const double step_dt = dt_s / steps;
-  const DisturbanceParams& d = profile_.disturbances;
-  const std::int64_t left_start = last_left_reading_, right_start = last_right_reading_;
+  const std::int64_t left_start = body_.left_reading(), right_start = body_.right_reading();
   saturated_ = false;
   for (int i = 0; i < steps; ++i) {
-    const double left_angle0 = left_.angle_rad(), right_angle0 = right_.angle_rad();
-    left_.step(set_mps.left_mps / g.wheel_radius_m, step_dt);
-    right_.step(set_mps.right_mps / g.wheel_radius_m, step_dt);
-    saturated_ = saturated_ || left_.saturated() || right_.saturated();
-    // Ground truth: rim travel less slip, as an arc.
-    const bool slipping = time_s_ >= d.slip_start_s && time_s_ < d.slip_end_s;
-    const double slip = slipping ? d.wheel_slip_fraction : 0.0;
-    const double slip_left = slipping ? std::min(1.0, d.wheel_slip_fraction + d.wheel_slip_left_extra) : 0.0;
-    const double dl = (left_.angle_rad() - left_angle0) * g.wheel_radius_m * (1.0 - slip_left);
-    const double dr = (right_.angle_rad() - right_angle0) * g.wheel_radius_m * (1.0 - slip);
-    truth_ = integrate_exact(truth_, BodyVelocity{(dl + dr) / 2.0, (dr - dl) / g.wheel_base_m}, 1.0);
+    const std::int64_t l0 = body_.left_reading(), r0 = body_.right_reading();
+    body_.step(set_mps.left_mps / g.wheel_radius_m, set_mps.right_mps / g.wheel_radius_m, step_dt);
+    saturated_ = saturated_ || body_.saturated();
     // Odometry from the encoders, at the inner rate (the encoder task of the firmware).
-    const std::int64_t l = encoder_reading(left_), r = encoder_reading(right_);
-    odometry_.update(static_cast<double>(l - last_left_reading_),
-                     static_cast<double>(r - last_right_reading_));
-    last_left_reading_ = l;
-    last_right_reading_ = r;
-    time_s_ += step_dt;
+    odometry_.update(static_cast<double>(body_.left_reading() - l0),
+                     static_cast<double>(body_.right_reading() - r0));
   }
   const double mpc = odometry_.metres_per_count();
-  measured_wheels_ = {static_cast<double>(last_left_reading_ - left_start) * mpc / dt_s,
-                      static_cast<double>(last_right_reading_ - right_start) * mpc / dt_s};
+  measured_wheels_ = {static_cast<double>(body_.left_reading() - left_start) * mpc / dt_s,
+                      static_cast<double>(body_.right_reading() - right_start) * mpc / dt_s};
 }
 
 }  // namespace ts::core

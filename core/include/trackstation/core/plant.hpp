@@ -87,19 +87,28 @@ class WheelDrive {
   bool accel_limited_{false};
 };
 
-/// The wheel-level robot: two WheelDrives at the inner rate, slip between rim and ground,
-/// ground truth integrated at the inner rate, odometry from (noisy) encoder counts.
-class RobotPlant final : public Plant {
+/// The robot's physical part without its odometry: two WheelDrives, slip between rim and ground,
+/// ground truth, and the (noisy) encoder readings, one inner period per step(). RobotPlant runs it
+/// at the inner rate; the firmware's host backend runs it 1 ms at a time as its motors and encoders,
+/// so both simulate the same robot bit for bit.
+class RobotBody {
  public:
-  RobotPlant(const RobotProfile& profile, std::uint64_t seed);
-  void reset(const Pose& pose) override;
-  void advance(const BodyVelocity& command, double dt_s) override;
-  Pose measured_pose() const override { return odometry_.pose(); }
-  Pose true_pose() const override { return truth_; }
-  WheelSpeeds measured_wheel_speeds() const override { return measured_wheels_; }
-  bool saturated() const override { return saturated_; }
+  RobotBody(const RobotProfile& profile, std::uint64_t seed);
+  /// At rest at `pose`, encoders at 0, noise reseeded, time 0.
+  void reset(const Pose& pose);
+  /// One inner period with the wheel setpoints [rad/s] held: drives, slip, truth, then one encoder
+  /// reading per wheel (left first; each draws its read noise), then time += dt_s.
+  void step(double left_setpoint_radps, double right_setpoint_radps, double dt_s);
+  /// Encoder readings taken at the end of the last step() [counts]: true count + read noise.
+  std::int64_t left_reading() const { return left_reading_; }
+  std::int64_t right_reading() const { return right_reading_; }
+  const Pose& true_pose() const { return truth_; }
+  /// A speed limit or voltage saturation in the last step().
+  bool saturated() const { return saturated_; }
   /// Simulated time since reset [s] (slip windows refer to it).
   double time_s() const { return time_s_; }
+  const WheelDrive& left() const { return left_; }
+  const WheelDrive& right() const { return right_; }
   const RobotProfile& profile() const { return profile_; }
 
  private:
@@ -110,10 +119,29 @@ class RobotPlant final : public Plant {
   std::normal_distribution<double> noise_{0.0, 1.0};
   WheelDrive left_, right_;
   Pose truth_{};
+  std::int64_t left_reading_{0}, right_reading_{0};
+  double time_s_{0};
+  bool saturated_{false};
+};
+
+/// The wheel-level robot: a RobotBody at the inner rate and odometry from its encoder readings.
+class RobotPlant final : public Plant {
+ public:
+  RobotPlant(const RobotProfile& profile, std::uint64_t seed);
+  void reset(const Pose& pose) override;
+  void advance(const BodyVelocity& command, double dt_s) override;
+  Pose measured_pose() const override { return odometry_.pose(); }
+  Pose true_pose() const override { return body_.true_pose(); }
+  WheelSpeeds measured_wheel_speeds() const override { return measured_wheels_; }
+  bool saturated() const override { return saturated_; }
+  /// Simulated time since reset [s] (slip windows refer to it).
+  double time_s() const { return body_.time_s(); }
+  const RobotProfile& profile() const { return body_.profile(); }
+
+ private:
+  RobotBody body_;
   Odometry odometry_;
   WheelSpeeds measured_wheels_{};
-  std::int64_t last_left_reading_{0}, last_right_reading_{0};
-  double time_s_{0};
   bool saturated_{false};
 };
 

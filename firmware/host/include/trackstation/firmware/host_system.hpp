@@ -20,20 +20,32 @@ namespace ts::firmware::host {
 
 /// Named fault knobs of the simulated radio (both directions).
 struct RadioFaults {
-  double frame_loss = 0.0;            ///< probability that a radio payload is lost
-  double byte_corruption = 0.0;       ///< probability per byte of a flipped bit
-  std::uint32_t latency_ms = 10;      ///< one-way latency
-  std::uint32_t drop_every_nth = 0;   ///< deterministic: drop every Nth payload (0: off)
+  double frame_loss = 0.0;           ///< probability that a radio payload is lost
+  double byte_corruption = 0.0;      ///< probability per byte of a flipped bit
+  std::uint32_t latency_ms = 10;     ///< one-way latency
+  std::uint32_t drop_every_nth = 0;  ///< deterministic: drop every Nth payload (0: off)
+  /// Automatic retransmissions after a lost attempt (nRF24L01+ ARC; 0: frame_loss is what the
+  /// protocol sees). Each attempt is lost with frame_loss; retries and losses show in LinkStats.
+  std::uint8_t auto_retransmits = 0;
 };
 
 struct HostSystemConfig {
-  core::RobotProfile profile;            ///< the plant (wheels, encoders, noise, slip)
-  std::uint64_t seed = 1;                ///< plant noise and radio faults
+  core::RobotProfile profile;  ///< the plant (wheels, encoders, noise, slip)
+  std::uint64_t seed = 1;      ///< plant noise and radio faults
   RadioFaults radio;
   std::uint32_t failsafe_timeout_ms = 500;
-  core::Pose initial_pose;               ///< where the simulated robot really stands at start
-  std::uint8_t robot_id = 0;             ///< robot N: address 0x10 + N
-  std::uint32_t serial_baud = 115200;    ///< the bridge's UART rate, modelled in simulated time
+  core::Pose initial_pose;             ///< where the simulated robot really stands at start
+  std::uint8_t robot_id = 0;           ///< robot N: address 0x10 + N
+  std::uint32_t serial_baud = 115200;  ///< the bridge's UART rate, modelled in simulated time
+  std::uint16_t sample_time_ms = 100;  ///< the robot's default Ts (until SetParameters)
+};
+
+/// Counters of the simulated parts, for tests and the simulator's display.
+struct HostCounters {
+  std::uint64_t radio_to_robot_sent = 0, radio_to_robot_lost = 0, radio_to_robot_corrupted = 0;
+  std::uint64_t radio_to_bridge_sent = 0, radio_to_bridge_lost = 0, radio_to_bridge_corrupted = 0;
+  std::uint64_t uart_rx_overruns = 0;       ///< station bytes lost because the bridge's RX buffer was full
+  std::uint64_t robot_frames_rejected = 0;  ///< radio payloads the robot's frame check refused
 };
 
 class HostSystem {
@@ -55,6 +67,11 @@ class HostSystem {
   /// Ground truth and robot-side observations, for tests and the simulator's display.
   core::Pose true_pose() const;
   core::WheelSpeeds wheel_speeds() const;  ///< true rim speeds [m/s]
+  /// The robot's odometry pose (what its telemetry reports, before quantisation).
+  core::Pose odometry_pose() const;
+  HostCounters counters() const;
+  /// Changes the radio's fault knobs from now on (e.g. a radio blackout in a test).
+  void set_radio_faults(const RadioFaults& faults);
 
  private:
   struct Impl;

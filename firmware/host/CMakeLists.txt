@@ -1,0 +1,9 @@
+# ts_fw_host: the HAL's host backend (simulated clock, UART at the configured baud rate, radio with
+# fault knobs, core's RobotBody as motors and encoders) and HostSystem (bridge + robot in one process).
+add_library(ts_fw_host STATIC
+  src/host_system.cpp
+)
+add_library(ts::fw_host ALIAS ts_fw_host)
+target_include_directories(ts_fw_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ts_fw_host PUBLIC ts::core PRIVATE ts::fw_robot ts::fw_bridge ts::link_protocol)
+ts_set_warnings(ts_fw_host)

@@ -1,0 +1,326 @@
+// The HAL's host backend and HostSystem: per simulated millisecond
+//
+//   1. the UART moves serial_baud / 10 bytes per second each way (8N1: 10 bits per byte);
+//   2. the radio delivers the payloads whose latency has passed;
+//   3. the bridge ticks;
+//   4. core::RobotBody advances 1 ms with the wheel setpoints in force (the motors);
+//   5. the robot ticks: it reads the encoders taken at the end of that step, updates odometry,
+//      handles frames and, when due, runs the control sample whose setpoints act from step 4 of
+//      the next millisecond on.
+//
+// This is the order of core::RobotPlant's inner loop (wheel step, encoder reading, odometry), so with
+// the same profile, seed and commands the robot's odometry equals the plant's.
+
+#include "trackstation/firmware/host_system.hpp"
+
+#include <algorithm>
+#include <array>
+#include <deque>
+#include <random>
+#include <vector>
+
+#include "trackstation/core/plant.hpp"
+#include "trackstation/firmware/bridge_app.hpp"
+#include "trackstation/firmware/hal/clock.hpp"
+#include "trackstation/firmware/hal/encoders.hpp"
+#include "trackstation/firmware/hal/motor_driver.hpp"
+#include "trackstation/firmware/hal/radio.hpp"
+#include "trackstation/firmware/hal/serial_port.hpp"
+#include "trackstation/firmware/robot_app.hpp"
+
+namespace ts::firmware::host {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Clock: the simulator's own.
+class HostClock final : public hal::Clock {
+ public:
+  std::uint32_t now_ms() const override { return now_ms_; }
+  void advance() { ++now_ms_; }
+
+ private:
+  std::uint32_t now_ms_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// A fixed-capacity byte ring (what a UART driver keeps between its interrupt and the main loop).
+template <std::size_t N>
+class ByteRing {
+ public:
+  std::size_t size() const { return size_; }
+  std::size_t free() const { return N - size_; }
+  bool push(std::uint8_t b) {
+    if (size_ == N) return false;
+    data_[(head_ + size_) % N] = b;
+    ++size_;
+    return true;
+  }
+  std::uint8_t pop() {
+    const std::uint8_t b = data_[head_];
+    head_ = (head_ + 1) % N;
+    --size_;
+    return b;
+  }
+
+ private:
+  std::array<std::uint8_t, N> data_{};
+  std::size_t head_ = 0, size_ = 0;
+};
+
+/// The bridge's UART. The station's side of the line is the HostSystem's serial_write/serial_read.
+class HostSerialPort final : public hal::SerialPort {
+ public:
+  std::size_t writable() const override { return tx_.free(); }
+  std::size_t write(std::span<const std::uint8_t> bytes) override {
+    std::size_t n = 0;
+    for (const std::uint8_t b : bytes) {
+      if (!tx_.push(b)) break;
+      ++n;
+    }
+    return n;
+  }
+  std::size_t read(std::span<std::uint8_t> out) override {
+    std::size_t n = 0;
+    while (n < out.size() && rx_.size() > 0) out[n++] = rx_.pop();
+    return n;
+  }
+  ByteRing<1024> rx_;  // received from the station, not yet read by the bridge
+  ByteRing<2048> tx_;  // written by the bridge, not yet on the wire
+};
+
+// ---------------------------------------------------------------------------------------------
+// The simulated radio: one channel per direction, seeded faults, latency, auto-retransmit.
+struct InFlight {
+  std::uint32_t deliver_ms = 0;
+  std::uint8_t size = 0;
+  std::array<std::uint8_t, hal::kRadioMaxPayload> bytes{};
+};
+
+struct ChannelStats {
+  std::uint64_t sent = 0, lost = 0, corrupted = 0;
+};
+
+class HostRadio final : public hal::Radio {
+ public:
+  HostRadio(const RadioFaults& faults, std::mt19937_64& rng, const HostClock& clock)
+      : faults_(&faults), rng_(&rng), clock_(&clock) {}
+  void connect(HostRadio& peer) { peer_ = &peer; }
+
+  bool send(std::span<const std::uint8_t> payload) override {
+    if (payload.empty() || payload.size() > hal::kRadioMaxPayload || peer_->rx_.size() >= kCapacity) {
+      ++counters_.dropped;
+      return false;
+    }
+    ++counters_.sent;
+    ++stats_.sent;
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    bool delivered = false;
+    for (int attempt = 0; attempt <= faults_->auto_retransmits; ++attempt) {
+      if (attempt > 0) ++counters_.retries;
+      ++attempts_;
+      const bool nth = faults_->drop_every_nth > 0 && attempts_ % faults_->drop_every_nth == 0;
+      const bool lost = nth || (faults_->frame_loss > 0.0 && uniform(*rng_) < faults_->frame_loss);
+      if (!lost) {
+        delivered = true;
+        break;
+      }
+    }
+    if (!delivered) {
+      ++counters_.losses;
+      ++stats_.lost;
+      return true;  // accepted by the radio; given up after the last retransmission
+    }
+    InFlight f;
+    f.deliver_ms = clock_->now_ms() + faults_->latency_ms;
+    f.size = static_cast<std::uint8_t>(payload.size());
+    std::copy(payload.begin(), payload.end(), f.bytes.begin());
+    if (faults_->byte_corruption > 0.0) {
+      bool corrupted = false;
+      std::uniform_int_distribution<int> bit(0, 7);
+      for (std::size_t i = 0; i < f.size; ++i) {
+        if (uniform(*rng_) < faults_->byte_corruption) {
+          f.bytes[i] ^= static_cast<std::uint8_t>(1u << bit(*rng_));
+          corrupted = true;
+        }
+      }
+      if (corrupted) ++stats_.corrupted;
+    }
+    peer_->rx_.push_back(f);
+    return true;
+  }
+
+  std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) override {
+    if (rx_.empty() || static_cast<std::int32_t>(clock_->now_ms() - rx_.front().deliver_ms) < 0) return 0;
+    const InFlight f = rx_.front();
+    rx_.pop_front();
+    std::copy(f.bytes.begin(), f.bytes.begin() + f.size, out.begin());
+    return f.size;
+  }
+
+  hal::RadioCounters counters() const override { return counters_; }
+  const ChannelStats& stats() const { return stats_; }
+
+ private:
+  static constexpr std::size_t kCapacity = 256;  // payloads in the air or in the peer's RX FIFO
+  const RadioFaults* faults_;
+  std::mt19937_64* rng_;
+  const HostClock* clock_;
+  HostRadio* peer_ = nullptr;
+  std::deque<InFlight> rx_;  // payloads towards this end, in order of delivery time
+  hal::RadioCounters counters_;
+  ChannelStats stats_;
+  std::uint64_t attempts_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Motors and encoders: core's RobotBody.
+class HostMotorDriver final : public hal::MotorDriver {
+ public:
+  void set_wheel_speeds(float left_radps, float right_radps) override {
+    left_radps_ = left_radps;
+    right_radps_ = right_radps;
+  }
+  bool fault() const override { return false; }
+  double left_radps_ = 0, right_radps_ = 0;
+};
+
+class HostEncoders final : public hal::Encoders {
+ public:
+  explicit HostEncoders(const core::RobotBody& body) : body_(body) {}
+  hal::EncoderCounts read() const override {
+    // The counter registers wrap at 32 bits like the board's.
+    return {static_cast<std::int32_t>(static_cast<std::uint32_t>(body_.left_reading())),
+            static_cast<std::int32_t>(static_cast<std::uint32_t>(body_.right_reading()))};
+  }
+
+ private:
+  const core::RobotBody& body_;
+};
+
+robot::RobotConfig robot_config(const HostSystemConfig& c) {
+  robot::RobotConfig r;
+  r.geometry = c.profile.geometry;
+  r.counts_per_wheel_rev = c.profile.counts_per_wheel_rev();
+  r.max_wheel_speed_mps = static_cast<float>(c.profile.limits.max_wheel_speed_mps);
+  r.max_wheel_accel_mps2 = static_cast<float>(c.profile.limits.max_wheel_accel_mps2);
+  r.failsafe_timeout_ms = c.failsafe_timeout_ms;
+  r.robot_id = c.robot_id;
+  r.default_sample_time_ms = c.sample_time_ms;
+  return r;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+struct HostSystem::Impl {
+  explicit Impl(const HostSystemConfig& c)
+      : config(c),
+        faults(c.radio),
+        rng(c.seed ^ 0x9E3779B97F4A7C15ull),
+        bridge_radio(faults, rng, clock),
+        robot_radio(faults, rng, clock),
+        body(c.profile, c.seed),
+        encoders(body),
+        bridge(uart, bridge_radio),
+        robot(robot_config(c), robot_radio, motors, encoders) {
+    bridge_radio.connect(robot_radio);
+    robot_radio.connect(bridge_radio);
+    body.reset(c.initial_pose);
+  }
+
+  void step() {
+    clock.advance();
+    const std::uint32_t now = clock.now_ms();
+    // UART, 10 bits per byte.
+    credit_in += static_cast<double>(config.serial_baud) / 10000.0;
+    credit_out += static_cast<double>(config.serial_baud) / 10000.0;
+    while (credit_in >= 1.0 && !line_in.empty()) {
+      credit_in -= 1.0;
+      if (!uart.rx_.push(line_in.front())) ++counters.uart_rx_overruns;
+      line_in.pop_front();
+    }
+    if (line_in.empty()) credit_in = std::min(credit_in, 1.0);
+    while (credit_out >= 1.0 && uart.tx_.size() > 0) {
+      credit_out -= 1.0;
+      line_out.push_back(uart.tx_.pop());
+    }
+    if (uart.tx_.size() == 0) credit_out = std::min(credit_out, 1.0);
+
+    bridge.tick_1ms(now);
+    body.step(motors.left_radps_, motors.right_radps_, 0.001);
+    robot.tick_1ms(now);
+  }
+
+  HostSystemConfig config;
+  RadioFaults faults;
+  HostClock clock;
+  std::mt19937_64 rng;
+  HostSerialPort uart;
+  std::deque<std::uint8_t> line_in;   // written by the station, not yet on the wire
+  std::deque<std::uint8_t> line_out;  // arrived at the station, not yet read
+  double credit_in = 0, credit_out = 0;
+  HostRadio bridge_radio, robot_radio;
+  core::RobotBody body;
+  HostMotorDriver motors;
+  HostEncoders encoders;
+  bridge::BridgeApp bridge;
+  robot::RobotApp robot;
+  HostCounters counters;
+};
+
+HostSystem::HostSystem(const HostSystemConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+HostSystem::~HostSystem() = default;
+
+void HostSystem::serial_write(std::span<const std::uint8_t> bytes) {
+  impl_->line_in.insert(impl_->line_in.end(), bytes.begin(), bytes.end());
+}
+
+std::size_t HostSystem::serial_read(std::span<std::uint8_t> out) {
+  std::size_t n = 0;
+  while (n < out.size() && !impl_->line_out.empty()) {
+    out[n++] = impl_->line_out.front();
+    impl_->line_out.pop_front();
+  }
+  return n;
+}
+
+void HostSystem::advance_ms(std::uint32_t dt_ms) {
+  for (std::uint32_t i = 0; i < dt_ms; ++i) impl_->step();
+}
+
+std::uint32_t HostSystem::now_ms() const {
+  return impl_->clock.now_ms();
+}
+
+core::Pose HostSystem::true_pose() const {
+  return impl_->body.true_pose();
+}
+
+core::WheelSpeeds HostSystem::wheel_speeds() const {
+  const double r = impl_->config.profile.geometry.wheel_radius_m;
+  return {impl_->body.left().speed_radps() * r, impl_->body.right().speed_radps() * r};
+}
+
+core::Pose HostSystem::odometry_pose() const {
+  return impl_->robot.odometry_pose();
+}
+
+HostCounters HostSystem::counters() const {
+  HostCounters c = impl_->counters;
+  const ChannelStats& down = impl_->bridge_radio.stats();
+  const ChannelStats& up = impl_->robot_radio.stats();
+  c.radio_to_robot_sent = down.sent;
+  c.radio_to_robot_lost = down.lost;
+  c.radio_to_robot_corrupted = down.corrupted;
+  c.radio_to_bridge_sent = up.sent;
+  c.radio_to_bridge_lost = up.lost;
+  c.radio_to_bridge_corrupted = up.corrupted;
+  c.robot_frames_rejected = impl_->robot.counters().frames_rejected;
+  return c;
+}
+
+void HostSystem::set_radio_faults(const RadioFaults& faults) {
+  impl_->faults = faults;
+}
+
+}  // namespace ts::firmware::host

@@ -1,0 +1,135 @@
+#pragma once
+// The robot application (paper Section II: the K64F on the robot): trajectory upload receiver,
+// parameters, the tracking control loop at Ts with core's controller (single precision), odometry
+// from the encoders at 1 ms with core::Odometry, telemetry, heartbeat and failsafe, the robot state
+// machine (docs/firmware.md).
+//
+//   idle --upload complete--> loaded --StartRun(hash)--> running --last sample--> finished
+//     ^                         ^                          |  Stop / EmergencyStop / heartbeat lost
+//     +----- UploadBegin -------+                          +--> aborted      (motor fault: fault)
+//
+// Context: tick_1ms() is called by the main loop once per millisecond with the clock's time; the
+// application owns no clock, allocates nothing after construction and throws nothing. It uses only
+// the HAL references it is handed (they must outlive it).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "trackstation/core/kinematics.hpp"
+#include "trackstation/core/odometry.hpp"
+#include "trackstation/firmware/hal/encoders.hpp"
+#include "trackstation/firmware/hal/motor_driver.hpp"
+#include "trackstation/firmware/hal/radio.hpp"
+#include "trackstation/link/frame.hpp"
+#include "trackstation/link/messages.hpp"
+#include "trackstation/link/upload.hpp"
+
+namespace ts::firmware::robot {
+
+inline constexpr std::uint8_t kFirmwareMajor = 0;
+inline constexpr std::uint8_t kFirmwareMinor = 1;
+inline constexpr std::uint8_t kFirmwarePatch = 0;
+/// Heartbeat period of the robot (5 Hz).
+inline constexpr std::uint32_t kHeartbeatPeriodMs = 200;
+/// Below this measured rim speed [m/s] on both wheels a stopping robot counts as at rest.
+inline constexpr float kRestSpeedMps = 0.001f;
+
+/// What the firmware knows about its robot (from the robot profile, built in).
+struct RobotConfig {
+  core::DriveGeometry geometry;             ///< L and r [m]
+  double counts_per_wheel_rev = 60000.0;    ///< encoder counts per wheel revolution
+  float max_wheel_speed_mps = 0.6f;         ///< the motor driver's rim speed limit
+  float max_wheel_accel_mps2 = 1.0f;        ///< the motor driver's rim acceleration limit
+  std::uint32_t failsafe_timeout_ms = 500;  ///< heartbeat timeout
+  std::uint8_t robot_id = 0;                ///< address 0x10 + robot_id
+  std::uint16_t default_sample_time_ms = 100;
+};
+
+/// The robot's own counters (link health of its radio side is data too).
+struct RobotCounters {
+  std::uint32_t frames_received = 0;  ///< good frames addressed to this robot (or broadcast)
+  std::uint32_t frames_rejected = 0;  ///< radio payloads that fail the frame check (CRC, length, version)
+  std::uint32_t frames_ignored = 0;   ///< other destination, unknown type or malformed payload
+  std::uint32_t frames_sent = 0;
+  std::uint32_t send_failures = 0;  ///< refused by the radio (TX FIFO full)
+  std::uint32_t control_samples = 0;
+};
+
+class RobotApp {
+ public:
+  RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDriver& motors, hal::Encoders& encoders);
+  RobotApp(const RobotApp&) = delete;
+  RobotApp& operator=(const RobotApp&) = delete;
+
+  /// One millisecond: encoders + odometry, received frames, safety, failsafe ramp, the control
+  /// sample when due (every Ts from the start of the run), the 5 Hz heartbeat.
+  void tick_1ms(std::uint32_t now_ms);
+
+  link::RobotState state() const { return state_; }
+  std::uint16_t faults() const { return faults_; }
+  const link::ParameterValues& parameters() const { return params_; }
+  const core::Pose& odometry_pose() const { return odometry_.pose(); }
+  const RobotCounters& counters() const { return counters_; }
+  /// The wheel setpoints last sent to the motor driver [rad/s].
+  float left_setpoint_radps() const { return setpoint_left_; }
+  float right_setpoint_radps() const { return setpoint_right_; }
+  std::uint8_t address() const { return link::address::robot(config_.robot_id); }
+
+  /// Whether parameters are acceptable for this robot (SetParameters is refused otherwise).
+  bool valid(const link::ParameterValues& p) const;
+
+ private:
+  void on_frame(const link::FrameView& frame, std::uint32_t now_ms);
+  void on_start(const link::StartRun& start, std::uint32_t now_ms);
+  void check_safety(std::uint32_t now_ms);
+  void ramp_step();
+  void control_sample();
+  void send_telemetry(const link::TelemetrySample& sample);
+  void transition(link::RobotState next, std::uint16_t faults);
+  void report_status(std::uint16_t extra_faults);
+  void send_hello(std::uint8_t destination);
+  void set_setpoints(float left_radps, float right_radps);
+  /// Starts the ramp of the setpoints to rest within the acceleration limit.
+  void begin_stop(std::uint8_t stopping_flags);
+
+  template <typename Msg>
+  void send(const Msg& msg, std::uint8_t destination);
+
+  RobotConfig config_;
+  hal::Radio& radio_;
+  hal::MotorDriver& motors_;
+  hal::Encoders& encoders_;
+
+  link::UploadReceiver upload_;
+  link::HeartbeatMonitor heartbeat_;
+  core::Odometry odometry_;
+  link::ParameterValues params_;
+
+  link::RobotState state_ = link::RobotState::kIdle;
+  std::uint16_t faults_ = 0;
+  RobotCounters counters_;
+  std::uint8_t sequence_ = 0;
+  std::uint8_t last_station_sequence_ = 0;
+  bool said_hello_ = false;
+  std::uint32_t last_heartbeat_sent_ms_ = 0;
+
+  // Encoders.
+  hal::EncoderCounts last_counts_{};
+  bool have_counts_ = false;
+  std::int64_t interval_left_counts_ = 0, interval_right_counts_ = 0;  // since the last control sample
+
+  // The run.
+  std::uint32_t next_sample_ms_ = 0;
+  std::uint32_t sample_index_ = 0;
+  std::uint32_t sample_time_ms_ = 100;  // Ts of the current run
+  bool estop_pending_ = false;
+  bool stopping_ = false;        // after an abort: telemetry continues until at rest
+  bool ramping_ = false;         // setpoints ramping to zero
+  std::uint8_t stop_flags_ = 0;  // telemetry flags while stopping (failsafe, emergency stop)
+  float setpoint_left_ = 0, setpoint_right_ = 0;
+  float last_v_cmd_ = 0, last_omega_cmd_ = 0;
+};
+
+}  // namespace ts::firmware::robot

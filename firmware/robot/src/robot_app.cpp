@@ -1,0 +1,433 @@
+#include "trackstation/firmware/robot_app.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "trackstation/core/controller.hpp"
+
+namespace ts::firmware::robot {
+namespace {
+
+using Real = float;  // the control path in single precision (the Cortex-M4F's FPU)
+
+constexpr std::uint16_t to_mm(float metres) {
+  const float mm = std::round(metres * 1000.0f);
+  return mm <= 0.0f ? 0 : (mm >= 65535.0f ? 65535 : static_cast<std::uint16_t>(mm));
+}
+
+bool positive_finite(float x) {
+  return std::isfinite(x) && x > 0.0f;
+}
+
+Real move_towards_zero(Real x, Real max_step) {
+  if (x > max_step) return x - max_step;
+  if (x < -max_step) return x + max_step;
+  return 0;
+}
+
+}  // namespace
+
+RobotApp::RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDriver& motors,
+                   hal::Encoders& encoders)
+    : config_(config),
+      radio_(radio),
+      motors_(motors),
+      encoders_(encoders),
+      heartbeat_(config.failsafe_timeout_ms),
+      odometry_(config.geometry, config.counts_per_wheel_rev) {
+  // Defaults: the paper's fixed gains (Table 1), Ts, the motor driver's limits.
+  params_.gain_mode = link::GainMode::kFixed;
+  params_.gain_a = 0.8f;
+  params_.gain_b = 3.0f;
+  params_.gain_c = 0.8f;
+  params_.sample_time_ms = config.default_sample_time_ms;
+  params_.max_wheel_speed_mmps = to_mm(config.max_wheel_speed_mps);
+  params_.max_wheel_accel_mmps2 = to_mm(config.max_wheel_accel_mps2);
+}
+
+bool RobotApp::valid(const link::ParameterValues& p) const {
+  if (p.sample_time_ms == 0) return false;
+  if (p.max_wheel_speed_mmps == 0 || p.max_wheel_speed_mmps > to_mm(config_.max_wheel_speed_mps))
+    return false;
+  if (p.max_wheel_accel_mmps2 == 0 || p.max_wheel_accel_mmps2 > to_mm(config_.max_wheel_accel_mps2))
+    return false;
+  if (p.gain_mode == link::GainMode::kFixed)
+    return positive_finite(p.gain_a) && positive_finite(p.gain_b) && positive_finite(p.gain_c);
+  // Scheduled (Eqs. 21-22): zeta > 0, g > 0, gain_c reserved (0).
+  return positive_finite(p.gain_a) && positive_finite(p.gain_b) && p.gain_c == 0.0f;
+}
+
+template <typename Msg>
+void RobotApp::send(const Msg& msg, std::uint8_t destination) {
+  std::array<std::uint8_t, link::kMaxRadioPayload> payload{};
+  const auto n = msg.encode(payload);
+  std::array<std::uint8_t, link::kRadioPayloadSize> raw{};
+  const link::Header header{link::kProtocolVersion, Msg::kType, address(), destination, sequence_};
+  const auto size = n ? link::encode_raw_frame(header, std::span<const std::uint8_t>(payload).first(*n), raw)
+                      : std::nullopt;
+  if (!size) {
+    ++counters_.send_failures;
+    return;
+  }
+  ++sequence_;
+  if (radio_.send(std::span<const std::uint8_t>(raw).first(*size))) {
+    ++counters_.frames_sent;
+  } else {
+    ++counters_.send_failures;
+  }
+}
+
+void RobotApp::send_hello(std::uint8_t destination) {
+  link::Hello hello;
+  hello.firmware_major = kFirmwareMajor;
+  hello.firmware_minor = kFirmwareMinor;
+  hello.firmware_patch = kFirmwarePatch;
+  hello.capabilities =
+      link::capability::kTelemetry | link::capability::kTrajectoryUpload | link::capability::kScheduledGains;
+  hello.robot_id = config_.robot_id;
+  send(hello, destination);
+}
+
+void RobotApp::transition(link::RobotState next, std::uint16_t faults) {
+  state_ = next;
+  faults_ = faults;
+  send(link::Status{state_, faults_}, link::address::kStation);
+}
+
+void RobotApp::report_status(std::uint16_t extra_faults) {
+  send(link::Status{state_, static_cast<std::uint16_t>(faults_ | extra_faults)}, link::address::kStation);
+}
+
+void RobotApp::set_setpoints(float left_radps, float right_radps) {
+  setpoint_left_ = left_radps;
+  setpoint_right_ = right_radps;
+  motors_.set_wheel_speeds(left_radps, right_radps);
+}
+
+void RobotApp::begin_stop(std::uint8_t stopping_flags) {
+  ramping_ = true;
+  stopping_ = true;
+  stop_flags_ = stopping_flags;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void RobotApp::tick_1ms(std::uint32_t now_ms) {
+  if (!said_hello_) {
+    said_hello_ = true;
+    last_heartbeat_sent_ms_ = now_ms;
+    send_hello(link::address::kStation);
+  }
+
+  // Encoders and odometry every millisecond, exactly as core::RobotPlant's inner loop.
+  const hal::EncoderCounts counts = encoders_.read();
+  if (!have_counts_) {
+    last_counts_ = counts;
+    have_counts_ = true;
+  }
+  const auto dl = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.left) -
+                                            static_cast<std::uint32_t>(last_counts_.left));
+  const auto dr = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.right) -
+                                            static_cast<std::uint32_t>(last_counts_.right));
+  last_counts_ = counts;
+  odometry_.update(static_cast<double>(dl), static_cast<double>(dr));
+  interval_left_counts_ += dl;
+  interval_right_counts_ += dr;
+
+  // Received frames (bounded per tick).
+  std::array<std::uint8_t, hal::kRadioMaxPayload> buffer{};
+  for (int i = 0; i < 16; ++i) {
+    const std::size_t n = radio_.receive(buffer);
+    if (n == 0) break;
+    const link::RawFrameResult parsed = link::parse_raw_frame(std::span<const std::uint8_t>(buffer).first(n));
+    if (parsed.error != link::RawFrameError::kNone) {
+      ++counters_.frames_rejected;
+      continue;
+    }
+    on_frame(parsed.frame, now_ms);
+  }
+
+  check_safety(now_ms);
+  if (ramping_) ramp_step();
+
+  if ((state_ == link::RobotState::kRunning || stopping_) &&
+      static_cast<std::int32_t>(now_ms - next_sample_ms_) >= 0) {
+    control_sample();
+    next_sample_ms_ += sample_time_ms_;
+  }
+
+  if (now_ms - last_heartbeat_sent_ms_ >= kHeartbeatPeriodMs) {
+    last_heartbeat_sent_ms_ = now_ms;
+    send(link::Heartbeat{now_ms, last_station_sequence_}, link::address::kStation);
+  }
+}
+
+void RobotApp::check_safety(std::uint32_t now_ms) {
+  if (state_ != link::RobotState::kFault && motors_.fault()) {
+    set_setpoints(0, 0);
+    ramping_ = stopping_ = estop_pending_ = false;
+    transition(link::RobotState::kFault, link::fault::kMotorDriver);
+    return;
+  }
+  if (state_ == link::RobotState::kRunning && heartbeat_.expired(now_ms)) {
+    begin_stop(link::telemetry_flag::kFailsafe);
+    transition(link::RobotState::kAborted, link::fault::kHeartbeatTimeout);
+  }
+  if (estop_pending_ && state_ != link::RobotState::kRunning) {
+    // Not running: no control sample to wait for.
+    estop_pending_ = false;
+    set_setpoints(0, 0);
+    ramping_ = false;
+    if (stopping_) stop_flags_ = link::telemetry_flag::kEmergencyStop;
+    if (state_ != link::RobotState::kFault)
+      transition(link::RobotState::kAborted, link::fault::kEmergencyStop);
+  }
+}
+
+void RobotApp::ramp_step() {
+  // The setpoints to rest within the acceleration limit, one millisecond at a time.
+  const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
+  const Real accel_mps2 = static_cast<Real>(params_.max_wheel_accel_mmps2) / Real(1000);
+  const Real step_radps = accel_mps2 / r * Real(0.001);
+  set_setpoints(move_towards_zero(setpoint_left_, step_radps),
+                move_towards_zero(setpoint_right_, step_radps));
+  if (setpoint_left_ == 0 && setpoint_right_ == 0) ramping_ = false;
+}
+
+void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
+  const std::uint8_t dest = frame.header.destination;
+  if (dest != address() && dest != link::address::kBroadcast) {
+    ++counters_.frames_ignored;
+    return;
+  }
+  ++counters_.frames_received;
+  if (frame.header.source == link::address::kStation) last_station_sequence_ = frame.header.sequence;
+  const std::uint8_t from = frame.header.source;
+  bool handled = true;
+
+  switch (frame.header.type) {
+    case link::MessageType::kHello:
+      if (link::decode_message<link::Hello>(frame)) {
+        send_hello(from);
+      } else {
+        handled = false;
+      }
+      break;
+    case link::MessageType::kHeartbeat:
+      if (link::decode_message<link::Heartbeat>(frame)) {
+        heartbeat_.on_heartbeat(now_ms);
+      } else {
+        handled = false;
+      }
+      break;
+    case link::MessageType::kSetParameters:
+      if (const auto set = link::decode_message<link::SetParameters>(frame)) {
+        const bool running = state_ == link::RobotState::kRunning || stopping_;
+        const bool ok = !running && valid(set->values);
+        if (ok) params_ = set->values;
+        send(link::Parameters{params_}, from);
+        if (!ok) report_status(link::fault::kInvalidParameters);
+      } else {
+        // Out of range on the wire (bad gain mode, NaN, wrong length): an invalid parameter set.
+        send(link::Parameters{params_}, from);
+        report_status(link::fault::kInvalidParameters);
+      }
+      break;
+    case link::MessageType::kGetParameters:
+      send(link::Parameters{params_}, from);
+      break;
+    case link::MessageType::kStart:
+      if (const auto start = link::decode_message<link::StartRun>(frame)) {
+        on_start(*start, now_ms);
+      } else {
+        handled = false;
+      }
+      break;
+    case link::MessageType::kStop:
+      if (state_ == link::RobotState::kRunning) {
+        begin_stop(0);
+        transition(link::RobotState::kAborted, 0);
+      } else {
+        report_status(0);
+      }
+      break;
+    case link::MessageType::kEmergencyStop:
+      estop_pending_ = true;  // acts at the next control sample (at once when not running)
+      break;
+    case link::MessageType::kUploadBegin:
+      if (const auto begin = link::decode_message<link::UploadBegin>(frame)) {
+        if (state_ == link::RobotState::kRunning || stopping_) {
+          // The running reference must not change under the controller.
+          send(link::UploadResult{begin->upload_id, link::UploadOutcome::kBadBegin, 0, 0}, from);
+          break;
+        }
+        const auto reply = upload_.on_begin(*begin);
+        if (reply.ack) send(*reply.ack, from);
+        if (reply.result) send(*reply.result, from);
+        if (state_ == link::RobotState::kLoaded || state_ == link::RobotState::kFinished ||
+            state_ == link::RobotState::kAborted) {
+          transition(link::RobotState::kIdle, 0);  // the held trajectory is gone
+        }
+      } else {
+        handled = false;
+      }
+      break;
+    case link::MessageType::kUploadChunk:
+      if (const auto chunk = link::decode_message<link::UploadChunk>(frame)) {
+        if (state_ == link::RobotState::kRunning || stopping_) break;
+        const bool was_complete = upload_.state() == link::UploadReceiverState::kComplete;
+        const auto reply = upload_.on_chunk(*chunk);
+        if (reply.ack) send(*reply.ack, from);
+        if (reply.result) send(*reply.result, from);
+        if (!was_complete && upload_.state() == link::UploadReceiverState::kComplete &&
+            state_ == link::RobotState::kIdle) {
+          transition(link::RobotState::kLoaded, 0);
+        }
+      } else {
+        handled = false;
+      }
+      break;
+    default:
+      handled = false;
+      break;
+  }
+  if (!handled) ++counters_.frames_ignored;
+}
+
+void RobotApp::on_start(const link::StartRun& start, std::uint32_t now_ms) {
+  const bool startable = state_ == link::RobotState::kLoaded || state_ == link::RobotState::kFinished ||
+                         state_ == link::RobotState::kAborted;
+  if (!upload_.holds(start.trajectory_hash)) {
+    report_status(link::fault::kTrajectoryHash);
+    return;
+  }
+  if (!startable || stopping_) {
+    report_status(0);
+    return;
+  }
+  if (upload_.sample_time_ms() != params_.sample_time_ms) {
+    // The trajectory was sampled at another Ts than the control loop runs at.
+    report_status(link::fault::kInvalidParameters);
+    return;
+  }
+  odometry_.reset(core::Pose{start.initial_x_m, start.initial_y_m, start.initial_theta_rad});
+  heartbeat_.on_heartbeat(now_ms);  // a Start proves the station is alive; heartbeats must follow
+  interval_left_counts_ = interval_right_counts_ = 0;
+  sample_time_ms_ = params_.sample_time_ms;
+  sample_index_ = 0;
+  next_sample_ms_ = now_ms;  // sample 0 in this tick
+  estop_pending_ = false;
+  ramping_ = stopping_ = false;
+  stop_flags_ = 0;
+  transition(link::RobotState::kRunning, 0);
+}
+
+void RobotApp::control_sample() {
+  const auto samples = upload_.samples();
+  const std::size_t n = samples.size();
+  if (n == 0) {
+    stopping_ = false;
+    return;
+  }
+  const std::size_t k = std::min<std::size_t>(sample_index_, n - 1);
+  const link::TrajectorySampleWire& ref = samples[k];
+  const core::Pose& odo = odometry_.pose();
+  const core::PoseT<Real> pose{static_cast<Real>(odo.x_m), static_cast<Real>(odo.y_m),
+                               static_cast<Real>(odo.theta_rad)};
+  const core::PoseT<Real> ref_pose{ref.x_m, ref.y_m, ref.theta_rad};
+  const core::TrackingErrorT<Real> e = core::tracking_error(ref_pose, pose);  // Eq. 11
+
+  link::TelemetrySample t;
+  t.t_ms = static_cast<std::uint32_t>(sample_index_ * sample_time_ms_);
+  t.x_m = pose.x_m;
+  t.y_m = pose.y_m;
+  t.theta_rad = pose.theta_rad;
+  t.ref_x_m = ref.x_m;
+  t.ref_y_m = ref.y_m;
+  t.ref_theta_rad = ref.theta_rad;
+  const double mpc = odometry_.metres_per_count();
+  const double ts_s = static_cast<double>(sample_time_ms_) / 1000.0;
+  t.wheel_left_mps = static_cast<float>(static_cast<double>(interval_left_counts_) * mpc / ts_s);
+  t.wheel_right_mps = static_cast<float>(static_cast<double>(interval_right_counts_) * mpc / ts_s);
+  interval_left_counts_ = interval_right_counts_ = 0;
+  t.e1_m = e.e1_m;
+  t.e2_m = e.e2_m;
+  t.e3_rad = e.e3_rad;
+  ++counters_.control_samples;
+
+  if (state_ != link::RobotState::kRunning) {
+    // Stopping after an abort: report the ramp until the wheels are at rest.
+    const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
+    const auto body =
+        core::body_from_wheel_speeds(core::WheelSpeedsT<Real>{setpoint_left_ * r, setpoint_right_ * r},
+                                     static_cast<Real>(config_.geometry.wheel_base_m));  // Eqs. 3-4
+    t.v_cmd_mps = body.v_mps;
+    t.omega_cmd_radps = body.omega_radps;
+    t.flags = stop_flags_;
+    send_telemetry(t);
+    ++sample_index_;
+    if (!ramping_ && std::abs(t.wheel_left_mps) < kRestSpeedMps &&
+        std::abs(t.wheel_right_mps) < kRestSpeedMps)
+      stopping_ = false;
+    return;
+  }
+
+  std::uint8_t flags = link::telemetry_flag::kRunning;
+  if (estop_pending_) {
+    // Emergency stop at this control sample: setpoints to zero at once (the motor driver's own
+    // acceleration limit still applies).
+    estop_pending_ = false;
+    set_setpoints(0, 0);
+    ramping_ = false;
+    stopping_ = true;
+    stop_flags_ = link::telemetry_flag::kEmergencyStop;
+    t.flags = link::telemetry_flag::kEmergencyStop;
+    send_telemetry(t);
+    ++sample_index_;
+    transition(link::RobotState::kAborted, link::fault::kEmergencyStop);
+    return;
+  }
+
+  core::GainsT<Real> gains;
+  if (params_.gain_mode == link::GainMode::kFixed) {
+    gains = {params_.gain_a, params_.gain_b, params_.gain_c};  // Table 1
+  } else {
+    gains = core::scheduled_gains(params_.gain_a, params_.gain_b, ref.v_mps, ref.omega_radps);  // Eqs. 21-22
+  }
+  const core::BodyVelocityT<Real> command =
+      core::linear_tracking_law(ref.v_mps, ref.omega_radps, e, gains);  // Eqs. 13, 17
+  t.v_cmd_mps = command.v_mps;
+  t.omega_cmd_radps = command.omega_radps;
+
+  const bool last = k + 1 >= n;
+  if (!last) {
+    // Eqs. 1-2, then rim speed to wheel angular speed, limited to the parameters' speed limit.
+    const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
+    const auto wheels =
+        core::wheel_speeds_from_body(command, static_cast<Real>(config_.geometry.wheel_base_m));
+    const Real max_radps = static_cast<Real>(params_.max_wheel_speed_mmps) / Real(1000) / r;
+    Real left = wheels.left_mps / r, right = wheels.right_mps / r;
+    if (std::abs(left) > max_radps || std::abs(right) > max_radps)
+      flags |= link::telemetry_flag::kWheelSaturated;
+    left = std::clamp(left, -max_radps, max_radps);
+    right = std::clamp(right, -max_radps, max_radps);
+    set_setpoints(left, right);
+  }
+  if (last) flags |= link::telemetry_flag::kFinished;
+  t.flags = flags;
+  send_telemetry(t);
+  ++sample_index_;
+  if (last) {
+    // The last sample's command is reported, not applied (as core's runner): ramp to rest.
+    ramping_ = true;
+    stopping_ = false;
+    transition(link::RobotState::kFinished, 0);
+  }
+}
+
+void RobotApp::send_telemetry(const link::TelemetrySample& sample) {
+  send(link::telemetry_pose(sample), link::address::kStation);
+  send(link::telemetry_control(sample), link::address::kStation);
+}
+
+}  // namespace ts::firmware::robot

@@ -1,0 +1,385 @@
+// The robot application on the host backend, driven through the bridge's serial side.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "station.hpp"
+#include "trackstation/core/angles.hpp"
+#include "trackstation/core/controller.hpp"
+#include "trackstation/core/plant.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/core/trajectory.hpp"
+
+namespace ts::firmware {
+namespace {
+
+using testing::Station;
+using testing::wire_samples;
+constexpr double kPi = std::numbers::pi;
+constexpr std::uint8_t kRobot = link::address::robot(0);
+
+/// Section V: from (0, 0, 0) at 0.1 m/s, heading +90 deg at 20, 40 and 60 s, 80 s, Ts 0.1 s.
+core::Trajectory paper_square() {
+  core::SegmentPath path{{0, 0, 0},
+                         {core::Straight{0.1, 20}, core::HeadingChange{kPi / 2}, core::Straight{0.1, 20},
+                          core::HeadingChange{kPi / 2}, core::Straight{0.1, 20}, core::HeadingChange{kPi / 2},
+                          core::Straight{0.1, 20}}};
+  return core::sample_segments(path, 0.1);
+}
+
+const core::Pose kInitial{0, -0.5, 0};
+
+host::HostSystemConfig config(std::uint64_t seed = 1) {
+  host::HostSystemConfig c;
+  c.seed = seed;
+  c.initial_pose = kInitial;
+  return c;
+}
+
+link::StartRun start_for(std::uint32_t hash, const core::Pose& p = kInitial) {
+  return link::StartRun{hash, static_cast<float>(p.x_m), static_cast<float>(p.y_m),
+                        static_cast<float>(p.theta_rad)};
+}
+
+link::ParameterValues fixed_paper_gains() {
+  link::ParameterValues v;
+  v.gain_mode = link::GainMode::kFixed;
+  v.gain_a = 0.8f;
+  v.gain_b = 3.0f;
+  v.gain_c = 0.8f;
+  v.sample_time_ms = 100;
+  v.max_wheel_speed_mmps = 600;
+  v.max_wheel_accel_mmps2 = 1000;
+  return v;
+}
+
+std::vector<link::RobotState> states(const Station& s) {
+  std::vector<link::RobotState> out;
+  for (const auto& t : s.statuses) out.push_back(t.msg.state);
+  return out;
+}
+
+/// Uploads the square and starts it; returns the hash.
+std::uint32_t load_and_start(Station& station, const std::vector<link::TrajectorySampleWire>& samples) {
+  EXPECT_TRUE(station.upload(samples, 100, 1));
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  station.send(start_for(hash));
+  EXPECT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kRunning; }, 200));
+  return hash;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(RobotApp, SaysHelloOnStartAndAnswersHelloAndHeartbeatsAt5Hz) {
+  host::HostSystem system(config());
+  Station station(system);
+  station.run_ms(100);
+  // The bridge's and the robot's hello on start.
+  ASSERT_EQ(station.hellos.size(), 2u);
+  const auto robot_hello = std::find_if(station.hellos.begin(), station.hellos.end(),
+                                        [](const auto& h) { return h.source == kRobot; });
+  ASSERT_NE(robot_hello, station.hellos.end());
+  EXPECT_EQ(robot_hello->msg.protocol_version, link::kProtocolVersion);
+  EXPECT_TRUE(robot_hello->msg.capabilities & link::capability::kTrajectoryUpload);
+  EXPECT_EQ(robot_hello->msg.robot_id, 0);
+
+  station.send(link::Hello{});
+  station.run_ms(100);
+  ASSERT_EQ(station.hellos.size(), 3u);
+  EXPECT_EQ(station.hellos.back().source, kRobot);
+
+  const std::size_t before = station.robot_heartbeats.size();
+  station.run_ms(2000);
+  EXPECT_EQ(station.robot_heartbeats.size() - before, 10u);  // 5 Hz
+  // The heartbeat echoes the last sequence the robot saw from the station.
+  EXPECT_GT(station.robot_heartbeats.back().msg.uptime_ms, 2000u);
+  EXPECT_EQ(station.counters().crc_errors, 0u);
+  EXPECT_EQ(station.counters().lost_frames, 0u);
+}
+
+TEST(RobotApp, SetParametersIsReadBackAndInvalidOnesAreRefused) {
+  host::HostSystem system(config());
+  Station station(system);
+  station.run_ms(50);
+  station.send(link::GetParameters{});
+  station.run_ms(100);
+  ASSERT_EQ(station.parameters.size(), 1u);
+  EXPECT_EQ(station.parameters.back().msg.values, fixed_paper_gains());  // defaults: Table 1, the profile
+
+  link::ParameterValues scheduled = fixed_paper_gains();
+  scheduled.gain_mode = link::GainMode::kScheduled;
+  scheduled.gain_a = 0.2f;
+  scheduled.gain_b = 30.0f;
+  scheduled.gain_c = 0.0f;
+  scheduled.sample_time_ms = 50;
+  scheduled.max_wheel_speed_mmps = 400;
+  station.send(link::SetParameters{scheduled});
+  station.run_ms(100);
+  ASSERT_EQ(station.parameters.size(), 2u);
+  EXPECT_EQ(station.parameters.back().msg.values, scheduled);
+  EXPECT_TRUE(station.statuses.empty());
+
+  for (auto bad : {fixed_paper_gains(), fixed_paper_gains(), fixed_paper_gains(), fixed_paper_gains()}) {
+    static int i = 0;
+    if (i == 0) bad.gain_b = -1.0f;
+    if (i == 1) bad.sample_time_ms = 0;
+    if (i == 2) bad.max_wheel_speed_mmps = 700;  // above the motor driver's limit
+    if (i == 3) bad.gain_c = 0.0f;
+    ++i;
+    station.send(link::SetParameters{bad});
+    station.run_ms(100);
+    EXPECT_EQ(station.parameters.back().msg.values, scheduled) << "case " << i;  // unchanged
+    ASSERT_FALSE(station.statuses.empty());
+    EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kInvalidParameters);
+    EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kIdle);
+  }
+}
+
+TEST(RobotApp, StartIsRefusedWithoutTheMatchingHash) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  station.send(start_for(0x12345678));  // nothing held
+  station.run_ms(100);
+  ASSERT_EQ(station.statuses.size(), 1u);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kIdle);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kTrajectoryHash);
+
+  ASSERT_TRUE(station.upload(samples, 100, 7));
+  station.run_ms(50);  // the Status follows the UploadResult
+  EXPECT_EQ(station.last_state(), link::RobotState::kLoaded);
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  station.send(start_for(hash ^ 1u));
+  station.run_ms(200);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kLoaded);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kTrajectoryHash);
+  EXPECT_TRUE(station.telemetry.empty());
+  EXPECT_LT(std::abs(system.wheel_speeds().left_mps), 1e-12);
+}
+
+TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
+  const core::Trajectory trajectory = paper_square();
+  const auto samples = wire_samples(trajectory);
+  host::HostSystem system(config(3));
+  Station station(system);
+  station.run_ms(20);
+  std::vector<core::Pose> odometry;  // the robot's odometry after every millisecond, unquantised
+  station.on_step = [&] { odometry.push_back(system.odometry_pose()); };
+  load_and_start(station, samples);
+  const std::uint32_t running_seen_ms = station.statuses.back().at_ms;
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kFinished; }, 90000));
+  station.run_ms(300);
+
+  // core's closed loop, same profile, seed and initial pose.
+  core::RobotPlant plant(core::RobotProfile{}, 3);
+  core::LinearTrackingController controller(core::FixedGains{});
+  const core::RunResult run =
+      core::run_closed_loop(trajectory, controller, plant, kInitial, core::DriveGeometry{});
+
+  // Unquantised: the robot's odometry at its control samples (find the millisecond the run started:
+  // the Status left the robot one radio latency plus its serial time before it was seen).
+  auto odometry_error = [&](std::uint32_t start_ms) {
+    double worst = 0;
+    for (std::size_t k = 0; k < run.samples.size(); ++k) {
+      const std::size_t at = start_ms + k * 100 - 21;  // odometry[0] is after ms 21
+      if (at >= odometry.size()) return 1e9;
+      const core::Pose& p = odometry[at];
+      const core::Pose& q = run.samples[k].pose;
+      worst = std::max({worst, std::abs(p.x_m - q.x_m), std::abs(p.y_m - q.y_m),
+                        std::abs(p.theta_rad - q.theta_rad) * 0.2});  // heading as rim travel (L/2)
+    }
+    return worst;
+  };
+  double odo_error = 1e9;
+  for (std::uint32_t s = running_seen_ms - 60; s <= running_seen_ms; ++s)
+    odo_error = std::min(odo_error, odometry_error(s));
+  const double mpc = 2.0 * kPi * 0.08 / core::RobotProfile{}.counts_per_wheel_rev();
+  std::printf("unquantised odometry vs core: %.3g m (%.2f encoder counts)\n", odo_error, odo_error / mpc);
+  EXPECT_LE(odo_error, 4 * mpc);
+
+  ASSERT_EQ(station.telemetry.size(), run.samples.size());
+  double dpos = 0, dtheta = 0, dref = 0, dcmd_v = 0, dcmd_w = 0, dwheel = 0, de12 = 0, de3 = 0;
+  for (std::size_t k = 0; k < run.samples.size(); ++k) {
+    const link::TelemetrySample& t = station.telemetry[k];
+    const core::RunSample& s = run.samples[k];
+    ASSERT_EQ(t.t_ms, k * 100u);
+    dpos = std::max({dpos, std::abs(t.x_m - s.pose.x_m), std::abs(t.y_m - s.pose.y_m)});
+    dtheta = std::max(dtheta, std::abs(core::wrap_to_pi(t.theta_rad - s.pose.theta_rad)));
+    dref = std::max({dref, std::abs(t.ref_x_m - s.reference.x_m), std::abs(t.ref_y_m - s.reference.y_m),
+                     std::abs(core::wrap_to_pi(t.ref_theta_rad - s.reference.theta_rad))});
+    dcmd_v = std::max(dcmd_v, std::abs(t.v_cmd_mps - s.control.command.v_mps));
+    dcmd_w = std::max(dcmd_w, std::abs(t.omega_cmd_radps - s.control.command.omega_radps));
+    dwheel = std::max({dwheel, std::abs(t.wheel_left_mps - s.wheel_measured.left_mps),
+                       std::abs(t.wheel_right_mps - s.wheel_measured.right_mps)});
+    de12 = std::max({de12, std::abs(t.e1_m - s.control.error.e1_m), std::abs(t.e2_m - s.control.error.e2_m)});
+    de3 = std::max(de3, std::abs(t.e3_rad - s.control.error.e3_rad));
+    const bool last = k + 1 == run.samples.size();
+    EXPECT_EQ(t.flags & link::telemetry_flag::kRunning, link::telemetry_flag::kRunning);
+    EXPECT_EQ((t.flags & link::telemetry_flag::kFinished) != 0, last);
+  }
+  std::printf(
+      "telemetry vs core run_closed_loop (%zu samples): pose %.3g m, heading %.3g rad, reference %.3g, "
+      "v %.3g m/s, omega %.3g rad/s, wheels %.3g m/s, e1 e2 %.3g m, e3 %.3g rad\n",
+      run.samples.size(), dpos, dtheta, dref, dcmd_v, dcmd_w, dwheel, de12, de3);
+  // Tolerance (docs/firmware.md): half a wire unit (the telemetry rounds to 1 mm, 1 mrad, 1 mm/s,
+  // 1 mrad/s) plus what two encoder counts of odometry difference make (the single-precision control
+  // path moves an encoder edge now and then): 17 um of position, 42 urad of heading (2 counts / L),
+  // 0.17 mm/s of wheel speed (2 counts / Ts), and through the gains (k2 = 3) 0.1 mm/s, 0.1 mrad/s.
+  const double counts2 = 2 * mpc;
+  EXPECT_LE(dpos, 0.0005 + counts2);
+  EXPECT_LE(dtheta, 0.0005 + counts2 / 0.4);
+  EXPECT_LE(dref, 0.0005 + 1e-6);  // the reference only passes through float
+  EXPECT_LE(dcmd_v, 0.0005 + 1e-4);
+  EXPECT_LE(dcmd_w, 0.0005 + 1e-4);
+  EXPECT_LE(dwheel, 0.0005 + counts2 / 0.1);
+  EXPECT_LE(de12, 0.0005 + counts2);
+  EXPECT_LE(de3, 0.0005 + counts2 / 0.4);
+  EXPECT_EQ(states(station),
+            (std::vector<link::RobotState>{link::RobotState::kLoaded, link::RobotState::kRunning,
+                                           link::RobotState::kFinished}));
+}
+
+TEST(RobotApp, HeartbeatLossMidRunRampsTheWheelsToRest) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  load_and_start(station, samples);
+  station.run_ms(5000);
+  ASSERT_EQ(station.last_state(), link::RobotState::kRunning);
+  const double speed =
+      std::max(std::abs(system.wheel_speeds().left_mps), std::abs(system.wheel_speeds().right_mps));
+  ASSERT_GT(speed, 0.05);
+
+  station.heartbeats = false;
+  const std::uint32_t lost_at = system.now_ms();
+  // The timeout (0.5 s), then the ramp at the 1 m/s^2 limit from at most the wheels' speed, then the
+  // wheel speed loop settles (rise time 0.1 s).
+  const std::uint32_t allowed_ms = 500 + static_cast<std::uint32_t>(speed / 1.0 * 1000.0) + 200;
+  auto at_rest = [&] {
+    return std::abs(system.wheel_speeds().left_mps) < 1e-3 &&
+           std::abs(system.wheel_speeds().right_mps) < 1e-3;
+  };
+  ASSERT_TRUE(station.run_until(at_rest, 5000));
+  const std::uint32_t rest_after = system.now_ms() - lost_at;
+  std::printf("heartbeat lost at %u ms: wheels at rest after %u ms (allowed %u ms)\n", lost_at, rest_after,
+              allowed_ms);
+  EXPECT_LE(rest_after, allowed_ms);
+  EXPECT_GE(rest_after, 500u - 100u);  // the last heartbeat left up to 100 ms before
+  ASSERT_FALSE(station.statuses.empty());
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kAborted);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kHeartbeatTimeout);
+  // The abort came after the timeout, not before.
+  EXPECT_GE(station.statuses.back().at_ms - lost_at, 500u - 100u);
+  EXPECT_LE(station.statuses.back().at_ms - lost_at, 500u + 2 * 10u + 10u);
+  // Telemetry during the ramp carries the failsafe flag; it ends with the wheels measured at rest.
+  station.run_ms(500);
+  ASSERT_FALSE(station.telemetry.empty());
+  const link::TelemetrySample& last = station.telemetry.back();
+  EXPECT_TRUE(last.flags & link::telemetry_flag::kFailsafe);
+  EXPECT_FALSE(last.flags & link::telemetry_flag::kRunning);
+  EXPECT_LE(std::abs(last.wheel_left_mps), 0.001f);  // below 1 mm/s before rounding
+  EXPECT_LE(std::abs(last.wheel_right_mps), 0.001f);
+  // The ramp stayed within the acceleration limit: no wheel command faster than 1 m/s^2 down.
+  for (std::size_t i = 1; i < station.telemetry.size(); ++i) {
+    const auto& a = station.telemetry[i - 1];
+    const auto& b = station.telemetry[i];
+    if (!(b.flags & link::telemetry_flag::kFailsafe) || !(a.flags & link::telemetry_flag::kFailsafe))
+      continue;
+    EXPECT_LE(std::abs(b.v_cmd_mps - a.v_cmd_mps), 1.0 * 0.1 + 0.002);
+  }
+}
+
+TEST(RobotApp, EmergencyStopActsAtTheNextControlSample) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  load_and_start(station, samples);
+  station.run_ms(3050);
+  const std::size_t before = station.telemetry.size();
+  const std::uint32_t last_t = station.telemetry.back().t_ms;
+  station.send(link::EmergencyStop{});
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kAborted; }, 1000));
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kEmergencyStop);
+  station.run_ms(50);  // radio latency of the telemetry
+  // Samples until the stop arrived (serial + radio latency, < one Ts) ran the law; the sample at
+  // which it acted carries the flag and a zero command.
+  std::optional<link::TelemetrySample> stop_sample;
+  for (std::size_t i = before; i < station.telemetry.size(); ++i) {
+    if (station.telemetry[i].flags & link::telemetry_flag::kEmergencyStop) {
+      stop_sample = station.telemetry[i];
+      break;
+    }
+  }
+  ASSERT_TRUE(stop_sample.has_value());
+  EXPECT_LE(stop_sample->t_ms, last_t + 200u);  // the next sample after the stop reached the robot
+  EXPECT_EQ(stop_sample->v_cmd_mps, 0.0f);
+  EXPECT_EQ(stop_sample->omega_cmd_radps, 0.0f);
+  // The motor driver's own ramp (1 m/s^2) from 0.1 m/s, then the speed loop: at rest within 0.4 s.
+  station.run_ms(400);
+  EXPECT_LT(std::abs(system.wheel_speeds().left_mps), 1e-3);
+  EXPECT_LT(std::abs(system.wheel_speeds().right_mps), 1e-3);
+}
+
+TEST(RobotApp, StopAbortsAndEveryTransitionIsReported) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  load_and_start(station, samples);
+  station.run_ms(1000);
+  station.send(link::Stop{});
+  station.run_ms(1000);
+  // Restart the held trajectory after the abort, then a new upload empties the store.
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  station.send(start_for(hash));
+  station.run_ms(500);
+  station.send(link::Stop{});
+  station.run_ms(1500);
+  std::vector<link::TrajectorySampleWire> shorter(samples.begin(), samples.begin() + 20);
+  ASSERT_TRUE(station.upload(shorter, 100, 2));
+  station.send(start_for(link::trajectory_hash(100, shorter)));
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kFinished; }, 5000));
+  using S = link::RobotState;
+  EXPECT_EQ(states(station), (std::vector<S>{S::kLoaded, S::kRunning, S::kAborted, S::kRunning, S::kAborted,
+                                             S::kIdle, S::kLoaded, S::kRunning, S::kFinished}));
+  for (const auto& s : station.statuses) EXPECT_EQ(s.msg.faults, 0) << static_cast<int>(s.msg.state);
+}
+
+TEST(RobotApp, UploadCompletesOverARadioWith5PercentLoss) {
+  host::HostSystemConfig c = config(11);
+  c.radio.frame_loss = 0.05;
+  host::HostSystem system(c);
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  const std::uint32_t t0 = system.now_ms();
+  ASSERT_TRUE(station.upload(samples, 100, 3));
+  std::printf("upload of %zu samples over 5%% loss: %u ms, %u chunks sent, %u retransmissions\n",
+              samples.size(), system.now_ms() - t0, station.last_upload_stats.chunks_sent,
+              station.last_upload_stats.retransmissions);
+  EXPECT_GT(station.last_upload_stats.retransmissions, 0u);
+  EXPECT_GT(system.counters().radio_to_robot_lost, 0u);
+  station.run_ms(100);
+  ASSERT_FALSE(station.statuses.empty());
+  EXPECT_EQ(station.last_state(), link::RobotState::kLoaded);
+  // And it runs: started with the verified hash.
+  station.send(start_for(link::trajectory_hash(100, samples)));
+  EXPECT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kRunning; }, 2000));
+}
+
+TEST(RobotApp, CorruptedRadioFramesAreRejectedByTheRobot) {
+  host::HostSystemConfig c = config(5);
+  c.radio.byte_corruption = 0.01;
+  host::HostSystem system(c);
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  ASSERT_TRUE(station.upload(samples, 100, 4));
+  station.run_ms(100);
+  EXPECT_GT(system.counters().robot_frames_rejected, 0u);
+  EXPECT_GT(station.counters().crc_errors, 0u);  // corrupted robot frames, caught end to end
+  EXPECT_EQ(station.last_state(), link::RobotState::kLoaded);
+}
+
+}  // namespace
+}  // namespace ts::firmware
