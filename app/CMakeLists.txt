@@ -8,3 +8,4 @@ add_executable(trackstation
 target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui Qt6::Widgets)
 target_compile_definitions(trackstation PRIVATE TS_VERSION="${PROJECT_VERSION}")
 ts_set_warnings(trackstation)
+add_subdirectory(robot_sim)  # trackstation-robot-sim: the firmware on the host backend behind a pty

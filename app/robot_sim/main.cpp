@@ -1,0 +1,287 @@
+// trackstation-robot-sim: the robot and bridge firmware (HostSystem) behind a pseudo-terminal that
+// the station opens like the bridge's USB serial port. docs/firmware.md ("robot-sim").
+//
+// One thread: a loop that moves the simulator's clock to (wall time since start) x speed in 1 ms
+// steps, copies station bytes into the bridge's UART and the bridge's output back to the pty, and
+// sleeps in poll() for at most 1 ms of wall time.
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <system_error>
+
+#include <QCommandLineParser>
+#include <QCoreApplication>
+#include <QStringList>
+
+#include "pty.hpp"
+#include "trackstation/firmware/host_system.hpp"
+#include "trackstation/formats/errors.hpp"
+#include "trackstation/formats/profile_file.hpp"
+
+namespace {
+
+using ts::robot_sim::Pty;
+
+volatile std::sig_atomic_t g_stop = 0;  // set by SIGINT/SIGTERM only (a signal handler needs a global)
+void on_signal(int) {
+  g_stop = 1;
+}
+
+struct Options {
+  ts::firmware::host::HostSystemConfig system;
+  double speed = 1.0;
+  std::optional<std::string> link;
+  std::optional<double> quit_after_s;
+  std::optional<double> unplug_at_s;
+  double replug_after_s = 1.0;
+};
+
+struct BadOption {
+  std::string message;
+};
+
+std::string quote(const QString& s) {
+  return "'" + s.toStdString() + "'";
+}
+
+double number(const QString& option, const QString& text) {
+  bool ok = false;
+  const double v = text.toDouble(&ok);
+  if (!ok || !std::isfinite(v))
+    throw BadOption{"--" + option.toStdString() + ": expected a number, got " + quote(text)};
+  return v;
+}
+
+double non_negative(const QString& option, const QString& text) {
+  const double v = number(option, text);
+  if (v < 0) throw BadOption{"--" + option.toStdString() + ": expected a number >= 0, got " + quote(text)};
+  return v;
+}
+
+double probability(const QString& option, const QString& text) {
+  const double v = number(option, text);
+  if (v < 0 || v > 1)
+    throw BadOption{"--" + option.toStdString() + ": expected a probability in [0, 1], got " + quote(text)};
+  return v;
+}
+
+std::uint64_t unsigned_integer(const QString& option, const QString& text, std::uint64_t max) {
+  bool ok = false;
+  const qulonglong v = text.toULongLong(&ok);
+  if (!ok || v > max)
+    throw BadOption{"--" + option.toStdString() + ": expected an integer 0.." + std::to_string(max) +
+                    ", got " + quote(text)};
+  return v;
+}
+
+Options parse(const QStringList& arguments) {
+  QCommandLineParser p;
+  p.setApplicationDescription("The robot and bridge firmware on the host backend behind a pseudo-terminal.");
+  p.addHelpOption();
+  p.addOptions({
+      {"link", "Make a symlink PATH to the pty's slave (removed on exit).", "PATH"},
+      {"speed", "Run N times faster than real time on the simulator's clock (default 1).", "N"},
+      {"profile", "Robot profile JSON (default: the paper's robot).", "FILE"},
+      {"seed", "Seed of the plant noise and the radio faults (default 1).", "N"},
+      {"initial", "Where the simulated robot really stands: X,Y,THETA (m, m, rad).", "X,Y,THETA"},
+      {"loss", "Radio frame loss probability, both ways (default 0).", "P"},
+      {"corrupt", "Radio byte corruption probability, both ways (default 0).", "P"},
+      {"latency-ms", "One-way radio latency [ms] (default 10).", "N"},
+      {"failsafe-ms", "Heartbeat timeout of the robot [ms] (default 500).", "N"},
+      {"baud", "The bridge's UART rate, modelled in simulated time (default 115200).", "N"},
+      {"quit-after", "Exit after S simulated seconds.", "S"},
+      {"unplug-at", "Remove the pty (and the --link symlink) at S simulated seconds.", "S"},
+      {"replug-after",
+       "With --unplug-at: create a new pty at the same --link after S simulated seconds (default 1).", "S"},
+  });
+  if (!p.parse(arguments)) throw BadOption{p.errorText().toStdString()};
+  if (p.isSet("help")) {
+    std::fputs(p.helpText().toStdString().c_str(), stdout);
+    std::exit(0);
+  }
+  if (!p.positionalArguments().isEmpty())
+    throw BadOption{"unexpected argument " + quote(p.positionalArguments().front())};
+
+  Options o;
+  if (p.isSet("profile")) {
+    try {
+      o.system.profile = ts::formats::load_profile_file(p.value("profile").toStdString());
+    } catch (const std::exception& e) {
+      throw BadOption{std::string("--profile: ") + e.what()};
+    }
+  }
+  if (p.isSet("link")) o.link = p.value("link").toStdString();
+  if (p.isSet("speed")) {
+    o.speed = number("speed", p.value("speed"));
+    if (!(o.speed > 0)) throw BadOption{"--speed: expected a number > 0, got " + quote(p.value("speed"))};
+  }
+  if (p.isSet("seed")) o.system.seed = unsigned_integer("seed", p.value("seed"), UINT64_MAX);
+  if (p.isSet("initial")) {
+    const QStringList parts = p.value("initial").split(',');
+    bool ok = parts.size() == 3;
+    double v[3] = {0, 0, 0};
+    for (int i = 0; ok && i < 3; ++i) {
+      v[i] = parts[i].trimmed().toDouble(&ok);
+      ok = ok && std::isfinite(v[i]);
+    }
+    if (!ok)
+      throw BadOption{"--initial: expected X,Y,THETA (metres, radians), got " + quote(p.value("initial"))};
+    o.system.initial_pose = {v[0], v[1], v[2]};
+  }
+  if (p.isSet("loss")) o.system.radio.frame_loss = probability("loss", p.value("loss"));
+  if (p.isSet("corrupt")) o.system.radio.byte_corruption = probability("corrupt", p.value("corrupt"));
+  if (p.isSet("latency-ms"))
+    o.system.radio.latency_ms =
+        static_cast<std::uint32_t>(unsigned_integer("latency-ms", p.value("latency-ms"), 60000));
+  if (p.isSet("failsafe-ms")) {
+    o.system.failsafe_timeout_ms =
+        static_cast<std::uint32_t>(unsigned_integer("failsafe-ms", p.value("failsafe-ms"), 3600000));
+    if (o.system.failsafe_timeout_ms == 0) throw BadOption{"--failsafe-ms: expected an integer > 0, got '0'"};
+  }
+  if (p.isSet("baud")) {
+    o.system.serial_baud = static_cast<std::uint32_t>(unsigned_integer("baud", p.value("baud"), 100000000));
+    if (o.system.serial_baud < 300)
+      throw BadOption{"--baud: expected at least 300, got " + quote(p.value("baud"))};
+  }
+  if (p.isSet("quit-after")) o.quit_after_s = non_negative("quit-after", p.value("quit-after"));
+  if (p.isSet("unplug-at")) o.unplug_at_s = non_negative("unplug-at", p.value("unplug-at"));
+  if (p.isSet("replug-after")) {
+    if (!p.isSet("unplug-at")) throw BadOption{"--replug-after: needs --unplug-at"};
+    o.replug_after_s = non_negative("replug-after", p.value("replug-after"));
+  }
+  return o;
+}
+
+/// The --link symlink: replaces an existing symlink, refuses to replace anything else.
+bool make_link(const std::string& link, const std::string& target, std::string& error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(link, ec);
+  if (fs::exists(st) || fs::is_symlink(st)) {
+    if (!fs::is_symlink(st)) {
+      error = "--link: " + link + " exists and is not a symlink";
+      return false;
+    }
+    fs::remove(link, ec);
+  }
+  fs::create_symlink(target, link, ec);
+  if (ec) {
+    error = "--link: " + link + ": " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+void remove_link(const std::optional<std::string>& link) {
+  if (!link) return;
+  std::error_code ec;
+  if (std::filesystem::is_symlink(std::filesystem::symlink_status(*link, ec)))
+    std::filesystem::remove(*link, ec);
+}
+
+std::optional<Pty> plug(const Options& o, std::string& error) {
+  std::optional<Pty> pty = Pty::open(error);
+  if (!pty) return std::nullopt;
+  if (o.link && !make_link(*o.link, pty->slave_path(), error)) return std::nullopt;
+  std::printf("pty: %s\n", pty->slave_path().c_str());
+  std::fflush(stdout);
+  return pty;
+}
+
+std::uint32_t to_ms(double s) {
+  return static_cast<std::uint32_t>(std::llround(s * 1000.0));
+}
+
+int run(const Options& o) {
+  std::string error;
+  std::optional<Pty> pty = plug(o, error);
+  if (!pty) {
+    std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
+    return 1;
+  }
+  ts::firmware::host::HostSystem system(o.system);
+  constexpr std::uint64_t kNever = UINT64_MAX;
+  const std::uint64_t quit_ms = o.quit_after_s ? to_ms(*o.quit_after_s) : kNever;
+  const std::uint64_t unplug_ms = o.unplug_at_s ? to_ms(*o.unplug_at_s) : kNever;
+  const std::uint64_t replug_ms = o.unplug_at_s ? unplug_ms + to_ms(o.replug_after_s) : kNever;
+  bool unplugged = false, replugged = false;
+
+  const auto start = std::chrono::steady_clock::now();
+  std::array<std::uint8_t, 4096> buffer{};
+  int status = 0;
+  while (!g_stop) {
+    const double wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const auto target_ms = static_cast<std::uint64_t>(wall_ms * o.speed);
+    if (pty) {
+      for (;;) {
+        const std::size_t n = pty->read(buffer);
+        if (n == 0) break;
+        system.serial_write(std::span<const std::uint8_t>(buffer).first(n));
+      }
+    }
+    bool stop = false;
+    while (system.now_ms() < target_ms && !stop) {
+      system.advance_ms(1);
+      const std::uint64_t now = system.now_ms();
+      if (!unplugged && now >= unplug_ms) {
+        unplugged = true;
+        remove_link(o.link);
+        pty.reset();  // closes the master: the station's port goes away
+      }
+      if (unplugged && !replugged && now >= replug_ms) {
+        replugged = true;
+        pty = plug(o, error);
+        if (!pty) {
+          std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
+          return 1;
+        }
+      }
+      if (now >= quit_ms) stop = true;
+      // The bridge's output; dropped while unplugged or while no station has the port open.
+      for (;;) {
+        const std::size_t n = system.serial_read(buffer);
+        if (n == 0) break;
+        if (pty) pty->write(std::span<const std::uint8_t>(buffer).first(n));
+      }
+    }
+    if (stop) break;
+    // Sleep until the station writes or the next millisecond of wall time (a hung-up master reports
+    // POLLHUP at once, so it is not polled then).
+    if (pty && pty->connected()) {
+      pollfd p{pty->fd(), POLLIN, 0};
+      ::poll(&p, 1, 1);
+    } else {
+      ::usleep(1000);
+    }
+  }
+  remove_link(o.link);
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  QCoreApplication app(argc, argv);
+  Options options;
+  try {
+    options = parse(QCoreApplication::arguments());
+  } catch (const BadOption& e) {
+    std::fprintf(stderr, "trackstation-robot-sim: %s\n", e.message.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  return run(options);
+}

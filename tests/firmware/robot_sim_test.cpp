@@ -1,0 +1,208 @@
+// trackstation-robot-sim as a process: its pty, --link, reopen, unplug/replug, bad options.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "trackstation/link/frame.hpp"
+#include "trackstation/link/messages.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Child {
+  pid_t pid = -1;
+  int out = -1;  // its stdout
+  int err = -1;  // its stderr
+};
+
+Child spawn(const std::vector<std::string>& args) {
+  int out[2], err[2];
+  EXPECT_EQ(::pipe(out), 0);
+  EXPECT_EQ(::pipe(err), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::dup2(err[1], 2);
+    ::close(out[0]);
+    ::close(err[0]);
+    std::vector<char*> argv;
+    std::string exe = TS_ROBOT_SIM;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  ::close(err[1]);
+  return {pid, out[0], err[0]};
+}
+
+/// One line from fd within timeout_ms.
+std::optional<std::string> read_line(int fd, int timeout_ms) {
+  std::string line;
+  const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (Clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 50) <= 0) continue;
+    char c;
+    if (::read(fd, &c, 1) != 1) return std::nullopt;
+    if (c == '\n') return line;
+    line += c;
+  }
+  return std::nullopt;
+}
+
+int wait_exit(pid_t pid, int timeout_ms) {
+  const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (Clock::now() < end) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  return -2;
+}
+
+int open_port(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd >= 0) {
+    termios tio{};
+    ::tcgetattr(fd, &tio);
+    ::cfmakeraw(&tio);
+    ::tcsetattr(fd, TCSANOW, &tio);
+  }
+  return fd;
+}
+
+/// Sends a Hello to `to` and waits for a Hello from it.
+bool hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence) {
+  std::array<std::uint8_t, ts::link::kMaxWireFrameSize> wire{};
+  const auto n = ts::link::encode_message(ts::link::Hello{}, ts::link::address::kStation, to, sequence, wire);
+  if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) return false;
+  ts::link::Deframer deframer;
+  bool got = false;
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  std::array<std::uint8_t, 256> buffer{};
+  while (!got && Clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 50) <= 0) continue;
+    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
+    if (r <= 0) continue;
+    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
+                  [&](const ts::link::FrameView& f) {
+                    if (f.header.source == to && ts::link::decode_message<ts::link::Hello>(f)) got = true;
+                  });
+  }
+  return got;
+}
+
+std::string temp_link(const char* name) {
+  return (fs::temp_directory_path() /
+          (std::string("ts-robot-sim-") + std::to_string(::getpid()) + "-" + name))
+      .string();
+}
+
+TEST(RobotSim, BadOptionIsOneLineOnStderrAndExit2) {
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"--loss", "1.5"},
+                                             {"--speed", "0"},
+                                             {"--initial", "1,2"},
+                                             {"--bogus"},
+                                             {"--profile", "/nonexistent.json"}}) {
+    Child c = spawn(args);
+    EXPECT_EQ(wait_exit(c.pid, 5000), 2) << args[0];
+    std::array<char, 1024> text{};
+    const ssize_t n = ::read(c.err, text.data(), text.size());
+    ASSERT_GT(n, 0);
+    const std::string s(text.data(), static_cast<std::size_t>(n));
+    EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 1) << s;
+    EXPECT_EQ(s.rfind("trackstation-robot-sim: ", 0), 0u) << s;
+    ::close(c.out);
+    ::close(c.err);
+  }
+}
+
+TEST(RobotSim, PtyAnswersSurvivesReopenAndQuitsRemovingTheLink) {
+  const std::string link = temp_link("a");
+  Child c = spawn({"--link", link, "--speed", "5", "--quit-after", "30"});
+  const auto line = read_line(c.out, 5000);
+  ASSERT_TRUE(line.has_value());
+  ASSERT_EQ(line->rfind("pty: /dev/pts/", 0), 0u) << *line;
+  EXPECT_EQ(fs::read_symlink(link).string(), line->substr(5));
+
+  int fd = open_port(link);
+  ASSERT_GE(fd, 0);
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::kBridge, 0));
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1));
+  ::close(fd);  // the station goes away ...
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  fd = open_port(link);  // ... and comes back
+  ASSERT_GE(fd, 0);
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 2));
+  ::close(fd);
+  ::kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(c.pid, 5000), 0);
+  EXPECT_FALSE(fs::exists(fs::symlink_status(link)));
+  ::close(c.out);
+  ::close(c.err);
+}
+
+TEST(RobotSim, UnplugAndReplugAtTheSameLink) {
+  const std::string link = temp_link("b");
+  // 10x: unplug at 5 s simulated (0.5 s wall), back 5 s simulated later.
+  Child c = spawn(
+      {"--link", link, "--speed", "10", "--unplug-at", "5", "--replug-after", "5", "--quit-after", "30"});
+  const auto first = read_line(c.out, 5000);
+  ASSERT_TRUE(first.has_value());
+  int fd = open_port(link);
+  ASSERT_GE(fd, 0);
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 0));
+  // The port goes away: the open slave hangs up and the symlink disappears.
+  bool hung_up = false;
+  const auto end = Clock::now() + std::chrono::seconds(5);
+  while (!hung_up && Clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    ::poll(&p, 1, 50);
+    std::array<std::uint8_t, 256> buffer{};
+    if ((p.revents & (POLLHUP | POLLERR)) ||
+        (p.revents & POLLIN && ::read(fd, buffer.data(), buffer.size()) == 0))
+      hung_up = true;
+  }
+  EXPECT_TRUE(hung_up);
+  EXPECT_FALSE(fs::exists(fs::symlink_status(link)));  // removed before the master closed
+  ::close(fd);
+  const auto second = read_line(c.out, 5000);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(second->rfind("pty: /dev/pts/", 0), 0u);
+  EXPECT_EQ(fs::read_symlink(link).string(), second->substr(5));
+  fd = open_port(link);
+  ASSERT_GE(fd, 0);
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1));
+  ::close(fd);
+  EXPECT_EQ(wait_exit(c.pid, 10000), 0);  // --quit-after 30 s simulated = 3 s wall
+  EXPECT_FALSE(fs::exists(fs::symlink_status(link)));
+  ::close(c.out);
+  ::close(c.err);
+}
+
+}  // namespace
