@@ -160,22 +160,59 @@ TEST(RobotApp, StartIsRefusedWithoutTheMatchingHash) {
   EXPECT_LT(std::abs(system.wheel_speeds().left_mps), 1e-12);
 }
 
-TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
-  const core::Trajectory trajectory = paper_square();
+/// Section VI, second path: 0.2 m/s, omega rows until 15, 27, 36, 47.2 s; reference from (0, 0, -0.2).
+core::Trajectory paper_arcs() {
+  core::ArcSequence seq{{0, 0, -0.2}, 0.2, {{15, 0.025}, {27, 0.30}, {36, -0.14}, {47.2, 0.287}}};
+  return core::sample_segments(core::to_segment_path(seq), 0.1);
+}
+
+struct MatchCase {
+  const char* name;
+  core::Trajectory (*trajectory)();
+  bool scheduled;
+  double slip;  // constant slip fraction (both wheels), plus half of it extra on the left
+  std::uint64_t seed;
+};
+
+class MatchesCore : public ::testing::TestWithParam<MatchCase> {};
+
+TEST_P(MatchesCore, TelemetryEqualsCoreClosedLoopOnTheRobotPlant) {
+  const MatchCase& c = GetParam();
+  const core::Trajectory trajectory = c.trajectory();
   const auto samples = wire_samples(trajectory);
-  host::HostSystem system(config(3));
+  host::HostSystemConfig cfg = config(c.seed);
+  cfg.profile.disturbances.wheel_slip_fraction = c.slip;
+  cfg.profile.disturbances.wheel_slip_left_extra = c.slip / 2;
+  host::HostSystem system(cfg);
   Station station(system);
   station.run_ms(20);
+  if (c.scheduled) {
+    link::ParameterValues v = fixed_paper_gains();
+    v.gain_mode = link::GainMode::kScheduled;
+    v.gain_a = 0.2f;  // Table 1: zeta 0.2, g 30
+    v.gain_b = 30.0f;
+    v.gain_c = 0.0f;
+    station.send(link::SetParameters{v});
+    ASSERT_TRUE(station.run_until([&] { return !station.parameters.empty(); }, 200));
+    ASSERT_EQ(station.parameters.back().msg.values, v);
+  }
   std::vector<core::Pose> odometry;  // the robot's odometry after every millisecond, unquantised
-  station.on_step = [&] { odometry.push_back(system.odometry_pose()); };
+  const std::uint32_t log_from_ms = system.now_ms() + 1;
+  std::vector<core::Pose> truth;  // and the ground truth
+  station.on_step = [&] {
+    odometry.push_back(system.odometry_pose());
+    truth.push_back(system.true_pose());
+  };
   load_and_start(station, samples);
   const std::uint32_t running_seen_ms = station.statuses.back().at_ms;
   ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kFinished; }, 90000));
   station.run_ms(300);
 
   // core's closed loop, same profile, seed and initial pose.
-  core::RobotPlant plant(core::RobotProfile{}, 3);
-  core::LinearTrackingController controller(core::FixedGains{});
+  core::RobotPlant plant(cfg.profile, c.seed);
+  core::GainMode mode = core::FixedGains{};
+  if (c.scheduled) mode = core::ScheduledGains{0.2, 30.0};
+  core::LinearTrackingController controller(mode);
   const core::RunResult run =
       core::run_closed_loop(trajectory, controller, plant, kInitial, core::DriveGeometry{});
 
@@ -184,7 +221,7 @@ TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
   auto odometry_error = [&](std::uint32_t start_ms) {
     double worst = 0;
     for (std::size_t k = 0; k < run.samples.size(); ++k) {
-      const std::size_t at = start_ms + k * 100 - 21;  // odometry[0] is after ms 21
+      const std::size_t at = start_ms + k * 100 - log_from_ms;  // odometry[0] is after log_from_ms
       if (at >= odometry.size()) return 1e9;
       const core::Pose& p = odometry[at];
       const core::Pose& q = run.samples[k].pose;
@@ -194,10 +231,25 @@ TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
     return worst;
   };
   double odo_error = 1e9;
-  for (std::uint32_t s = running_seen_ms - 60; s <= running_seen_ms; ++s)
-    odo_error = std::min(odo_error, odometry_error(s));
+  std::uint32_t start_ms = 0;
+  for (std::uint32_t s = running_seen_ms - 60; s <= running_seen_ms; ++s) {
+    const double e = odometry_error(s);
+    if (e < odo_error) {
+      odo_error = e;
+      start_ms = s;
+    }
+  }
+  double truth_error = 0;  // slip acts on the ground truth only
+  for (std::size_t k = 0; k < run.samples.size(); ++k) {
+    const core::Pose& p = truth[start_ms + k * 100 - log_from_ms];
+    const core::Pose& q = run.samples[k].true_pose;
+    truth_error = std::max({truth_error, std::abs(p.x_m - q.x_m), std::abs(p.y_m - q.y_m)});
+  }
+  std::printf("%s: ground truth vs core: %.3g m\n", c.name, truth_error);
+  EXPECT_LE(truth_error, 4 * 2.0 * kPi * 0.08 / core::RobotProfile{}.counts_per_wheel_rev());
   const double mpc = 2.0 * kPi * 0.08 / core::RobotProfile{}.counts_per_wheel_rev();
-  std::printf("unquantised odometry vs core: %.3g m (%.2f encoder counts)\n", odo_error, odo_error / mpc);
+  std::printf("%s: unquantised odometry vs core: %.3g m (%.2f encoder counts)\n", c.name, odo_error,
+              odo_error / mpc);
   EXPECT_LE(odo_error, 4 * mpc);
 
   ASSERT_EQ(station.telemetry.size(), run.samples.size());
@@ -221,9 +273,9 @@ TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
     EXPECT_EQ((t.flags & link::telemetry_flag::kFinished) != 0, last);
   }
   std::printf(
-      "telemetry vs core run_closed_loop (%zu samples): pose %.3g m, heading %.3g rad, reference %.3g, "
+      "%s: telemetry vs core run_closed_loop (%zu samples): pose %.3g m, heading %.3g rad, reference %.3g, "
       "v %.3g m/s, omega %.3g rad/s, wheels %.3g m/s, e1 e2 %.3g m, e3 %.3g rad\n",
-      run.samples.size(), dpos, dtheta, dref, dcmd_v, dcmd_w, dwheel, de12, de3);
+      c.name, run.samples.size(), dpos, dtheta, dref, dcmd_v, dcmd_w, dwheel, de12, de3);
   // Tolerance (docs/firmware.md): half a wire unit (the telemetry rounds to 1 mm, 1 mrad, 1 mm/s,
   // 1 mrad/s) plus what two encoder counts of odometry difference make (the single-precision control
   // path moves an encoder edge now and then): 17 um of position, 42 urad of heading (2 counts / L),
@@ -241,6 +293,13 @@ TEST(RobotApp, PaperSquareMatchesCoreClosedLoopOnTheRobotPlant) {
             (std::vector<link::RobotState>{link::RobotState::kLoaded, link::RobotState::kRunning,
                                            link::RobotState::kFinished}));
 }
+
+INSTANTIATE_TEST_SUITE_P(Paper, MatchesCore,
+                         ::testing::Values(MatchCase{"square_fixed", paper_square, false, 0.0, 3},
+                                           MatchCase{"arcs_scheduled", paper_arcs, true, 0.0, 1},
+                                           MatchCase{"square_fixed_constant_slip", paper_square, false, 0.04,
+                                                     2}),
+                         [](const auto& i) { return std::string(i.param.name); });
 
 TEST(RobotApp, HeartbeatLossMidRunRampsTheWheelsToRest) {
   host::HostSystem system(config());
