@@ -406,6 +406,24 @@ TEST(RobotApp, StopAbortsAndEveryTransitionIsReported) {
   for (const auto& s : station.statuses) EXPECT_EQ(s.msg.faults, 0) << static_cast<int>(s.msg.state);
 }
 
+TEST(RobotApp, MotorDriverFaultStopsTheRobotInTheFaultState) {
+  host::HostSystemConfig c = config();
+  c.motor_fault_at_ms = 4000;
+  host::HostSystem system(c);
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  const std::uint32_t hash = load_and_start(station, samples);
+  ASSERT_LT(system.now_ms(), 4000u);
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kFault; }, 5000));
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kMotorDriver);
+  EXPECT_GE(station.statuses.back().at_ms, 4000u);
+  // Latched: StartRun is refused, the state stays.
+  station.send(start_for(hash));
+  station.run_ms(200);
+  EXPECT_EQ(station.last_state(), link::RobotState::kFault);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kMotorDriver);
+}
+
 TEST(RobotApp, UploadCompletesOverARadioWith5PercentLoss) {
   host::HostSystemConfig c = config(11);
   c.radio.frame_loss = 0.05;

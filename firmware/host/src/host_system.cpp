@@ -176,12 +176,18 @@ class HostRadio final : public hal::Radio {
 // Motors and encoders: core's RobotBody.
 class HostMotorDriver final : public hal::MotorDriver {
  public:
+  HostMotorDriver(const HostClock& clock, std::optional<std::uint32_t> fault_at_ms)
+      : clock_(clock), fault_at_ms_(fault_at_ms) {}
   void set_wheel_speeds(float left_radps, float right_radps) override {
     left_radps_ = left_radps;
     right_radps_ = right_radps;
   }
-  bool fault() const override { return false; }
+  bool fault() const override { return fault_at_ms_ && clock_.now_ms() >= *fault_at_ms_; }
   double left_radps_ = 0, right_radps_ = 0;
+
+ private:
+  const HostClock& clock_;
+  std::optional<std::uint32_t> fault_at_ms_;
 };
 
 class HostEncoders final : public hal::Encoders {
@@ -220,6 +226,7 @@ struct HostSystem::Impl {
         bridge_radio(faults, rng, clock),
         robot_radio(faults, rng, clock),
         body(c.profile, c.seed),
+        motors(clock, c.motor_fault_at_ms),
         encoders(body),
         bridge(uart, bridge_radio),
         robot(robot_config(c), robot_radio, motors, encoders) {

@@ -38,6 +38,8 @@ struct HostSystemConfig {
   std::uint8_t robot_id = 0;           ///< robot N: address 0x10 + N
   std::uint32_t serial_baud = 115200;  ///< the bridge's UART rate, modelled in simulated time
   std::uint16_t sample_time_ms = 100;  ///< the robot's default Ts (until SetParameters)
+  /// Fault knob: the motor driver reports a fault from this simulated time on (never if unset).
+  std::optional<std::uint32_t> motor_fault_at_ms;
 };
 
 /// Counters of the simulated parts, for tests and the simulator's display.
