@@ -4,8 +4,9 @@ add_executable(trackstation
   src/cli_common.cpp
   src/simulate_command.cpp
   src/check_command.cpp
+  src/run_command.cpp
 )
-target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui Qt6::Widgets)
+target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui ts::link_station Qt6::Widgets)
 target_compile_definitions(trackstation PRIVATE TS_VERSION="${PROJECT_VERSION}")
 ts_set_warnings(trackstation)
 add_subdirectory(robot_sim)  # trackstation-robot-sim: the firmware on the host backend behind a pty

@@ -14,9 +14,12 @@ namespace ts::app {
 int run_simulate(const QStringList& arguments);
 /// `trackstation check TRAJECTORY [options]`: validation, feasibility and gain design.
 int run_check(const QStringList& arguments);
+/// `trackstation run --port DEVICE|--simulated --trajectory FILE [options]`: a run on the robot.
+int run_run(const QStringList& arguments);
 
 /// The options of each command (shared by the command and `trackstation help COMMAND`).
 void add_simulate_options(QCommandLineParser& parser);
 void add_check_options(QCommandLineParser& parser);
+void add_run_options(QCommandLineParser& parser);
 
 }  // namespace ts::app

@@ -34,6 +34,8 @@ const Command kCommands[] = {
      &ts::app::add_simulate_options},
     {"check", "validate a trajectory, check its feasibility and the gain design", &ts::app::run_check,
      &ts::app::add_check_options},
+    {"run", "run a trajectory on the robot (serial port or --simulated): upload, start, telemetry",
+     &ts::app::run_run, &ts::app::add_run_options},
 };
 
 const Command* find_command(const QString& name) {
@@ -57,7 +59,8 @@ QString general_help() {
       "Options:\n"
       "  -h, --help     Displays help.\n"
       "  -v, --version  Displays version information.\n\n"
-      "Exit codes: 0 success; 1 check found the trajectory infeasible; 2 bad option, input or output.\n"
+      "Exit codes: 0 success; 1 check found the trajectory infeasible; 2 bad option, input or output;\n"
+      "4 run failed (device, handshake, parameters, upload, link, robot).\n"
       "Headless commands use the offscreen Qt platform unless QT_QPA_PLATFORM is set.\n");
   return text;
 }

@@ -10,6 +10,8 @@ add_library(ts_link_station STATIC
   src/transport.cpp
   src/serial_transport.cpp
   src/session.cpp
+  include/trackstation/link/station/run_procedure.hpp
+  src/run_procedure.cpp
 )
 add_library(ts::link_station ALIAS ts_link_station)
 target_include_directories(ts_link_station PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,6 +7,7 @@
 #include <QDeadlineTimer>
 
 #include "trackstation/link/station/in_process_transport.hpp"
+#include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/link/station/session.hpp"
 
 namespace ts::link::station {
@@ -28,6 +29,21 @@ InProcessConfig fast() {
   return c;
 }
 
+/// The test moves simulated time itself, one 5 ms step at a time, until `done` (or `max_ms`).
+InProcessConfig stepped() {
+  InProcessConfig c;
+  c.use_timer = false;
+  return c;
+}
+bool step_until(InProcessTransport& t, const std::function<bool()>& done, std::uint64_t max_ms = 120000) {
+  const std::uint64_t end = t.now_ms() + max_ms;
+  while (!done()) {
+    if (t.now_ms() >= end) return false;
+    t.step();
+  }
+  return true;
+}
+
 TEST(InProcess, HandshakeWithTheSimulatedRobot) {
   InProcessTransport transport(fast());
   Session session(transport);
@@ -43,6 +59,129 @@ TEST(InProcess, HandshakeWithTheSimulatedRobot) {
   EXPECT_EQ(session.link_state(), LinkState::kUp);
   EXPECT_TRUE(session.stats().bridge_reported);
   EXPECT_EQ(session.stats().rx.crc_errors, 0u);
+}
+
+/// A straight line at 0.1 m/s for `seconds`, sampled at 0.1 s, and the paper's fixed gains.
+RunPlan straight_plan(double seconds) {
+  RunPlan plan;
+  plan.sample_time_ms = 100;
+  plan.parameters.gain_mode = GainMode::kFixed;
+  plan.parameters.gain_a = 0.8f;
+  plan.parameters.gain_b = 3.0f;
+  plan.parameters.gain_c = 0.8f;
+  plan.parameters.sample_time_ms = 100;
+  plan.parameters.max_wheel_speed_mmps = 600;
+  plan.parameters.max_wheel_accel_mmps2 = 1000;
+  const int n = static_cast<int>(seconds * 10) + 1;
+  for (int k = 0; k < n; ++k) plan.samples.push_back({0.01f * static_cast<float>(k), 0.f, 0.f, 0.1f, 0.f});
+  plan.reconnect_timeout_ms = 5000;
+  return plan;
+}
+
+struct Outcome {
+  std::optional<bool> ok;
+  QString reason;
+  std::vector<QString> details;
+  std::size_t telemetry = 0;
+};
+
+TEST(InProcess, ShortRunToFinished) {
+  InProcessTransport transport(fast());
+  Session session(transport);
+  RunProcedure run(session, straight_plan(3.0));
+  Outcome o;
+  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
+    o.ok = ok;
+    o.reason = r;
+  });
+  QObject::connect(&session, &Session::telemetry, [&](const TelemetrySample&) { ++o.telemetry; });
+  ASSERT_TRUE(run.begin());
+  ASSERT_TRUE(wait_until([&] { return o.ok.has_value(); }));
+  EXPECT_TRUE(*o.ok) << o.reason.toStdString();
+  EXPECT_EQ(run.phase(), RunPhase::kFinished);
+  EXPECT_EQ(session.robot_state(), RobotState::kFinished);
+  EXPECT_EQ(o.telemetry, 31u);
+  ASSERT_TRUE(transport.system());
+  EXPECT_NEAR(transport.system()->true_pose().x_m, 0.3, 0.05);
+}
+
+TEST(InProcess, ParameterMismatchFailsTheRun) {
+  InProcessTransport transport(fast());
+  Session session(transport);
+  RunPlan plan = straight_plan(1.0);
+  plan.parameters.sample_time_ms = 0;  // the robot refuses it and reads back what it has
+  RunProcedure run(session, plan);
+  Outcome o;
+  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
+    o.ok = ok;
+    o.reason = r;
+  });
+  ASSERT_TRUE(run.begin());
+  ASSERT_TRUE(wait_until([&] { return o.ok.has_value(); }));
+  EXPECT_FALSE(*o.ok);
+  EXPECT_TRUE(o.reason.startsWith("parameters not read back equal: sample_time_ms sent 0 read"))
+      << o.reason.toStdString();
+}
+
+TEST(InProcess, UnplugLongerThanTheFailsafeIsReportedTruthfully) {
+  InProcessTransport transport(stepped());
+  Session session(transport);
+  RunProcedure run(session, straight_plan(20.0));
+  Outcome o;
+  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
+    o.ok = ok;
+    o.reason = r;
+  });
+  QString recovered;
+  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
+  ASSERT_TRUE(run.begin());
+  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
+  const std::uint64_t t0 = session.now_ms();
+  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 2000; }));
+  transport.unplug();
+  EXPECT_EQ(session.link_state(), LinkState::kLost);
+  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 4000; }));  // 2 s away: failsafe
+  transport.replug();
+  ASSERT_TRUE(step_until(transport, [&] { return o.ok.has_value(); }));
+  EXPECT_FALSE(*o.ok);
+  // Either the robot tells its state after the reconnect (a Status) or the station says it does not
+  // know and then finds the robot silent; it never claims the run is going on.
+  if (recovered.startsWith("reconnected; robot state aborted")) {
+    EXPECT_TRUE(o.reason.contains("heartbeat timeout")) << o.reason.toStdString();
+  } else {
+    EXPECT_EQ(recovered.toStdString(),
+              "reconnected; robot state unknown (no Status or telemetry since; last known running)");
+    EXPECT_TRUE(o.reason.startsWith("the robot is not running: no telemetry for 3"))
+        << o.reason.toStdString();
+  }
+  // The robot is at rest (within the plant's noise).
+  EXPECT_NEAR(transport.system()->wheel_speeds().left_mps, 0.0, 1e-3);
+  EXPECT_NEAR(transport.system()->wheel_speeds().right_mps, 0.0, 1e-3);
+}
+
+TEST(InProcess, ShortUnplugIsRiddenThrough) {
+  InProcessTransport transport(stepped());
+  Session session(transport);
+  RunProcedure run(session, straight_plan(5.0));
+  Outcome o;
+  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
+    o.ok = ok;
+    o.reason = r;
+  });
+  QString recovered;
+  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
+  ASSERT_TRUE(run.begin());
+  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
+  const std::uint64_t t0 = session.now_ms();
+  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 1000; }));
+  transport.unplug();
+  ASSERT_TRUE(
+      step_until(transport, [&] { return session.now_ms() > t0 + 1200; }));  // 0.2 s < the 0.5 s failsafe
+  transport.replug();
+  ASSERT_TRUE(step_until(transport, [&] { return o.ok.has_value(); }));
+  EXPECT_TRUE(*o.ok) << o.reason.toStdString();
+  EXPECT_EQ(recovered.toStdString(), "reconnected; robot state running (from telemetry flags)");
+  EXPECT_EQ(session.stats().reconnects, 1u);
 }
 
 }  // namespace

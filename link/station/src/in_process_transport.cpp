@@ -20,7 +20,7 @@ bool InProcessTransport::open() {
   unplugged_ = false;
   wall_.start();
   budget_ms_ = 0;
-  timer_.start();
+  if (config_.use_timer) timer_.start();
   return true;
 }
 

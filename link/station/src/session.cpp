@@ -526,10 +526,7 @@ void Session::on_telemetry_half(std::uint32_t t_ms, const TelemetryPose* pose,
 }
 
 void Session::set_robot_state(RobotState state, StateSource source) {
-  if (source == StateSource::kTelemetry && state_source_ == StateSource::kStatus && robot_state_) {
-    // Status is authoritative; telemetry only overrides a "running" whose end Status was lost.
-    if (!(*robot_state_ == RobotState::kRunning && state != RobotState::kRunning)) return;
-  }
+  // The latest news wins: a Status, or telemetry flags (which also cover a lost Status).
   const bool changed = robot_state_ != state;
   robot_state_ = state;
   state_source_ = source;

@@ -29,6 +29,7 @@ struct InProcessConfig {
   std::uint32_t step_ms = 5;     ///< [ms] simulated time between deliveries
   int timer_interval_ms = 5;     ///< [ms] wall clock between timer turns (speed > 0)
   int max_steps_per_turn = 200;  ///< bounds one event-loop turn (keeps the loop responsive)
+  bool use_timer = true;         ///< false: nothing moves unless the owner calls step() (tests)
 };
 
 class InProcessTransport final : public Transport {

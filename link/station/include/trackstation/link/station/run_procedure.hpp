@@ -1,0 +1,90 @@
+#pragma once
+// One run, end to end, on top of a Session: handshake -> set parameters and verify the read-back ->
+// upload the trajectory and verify the robot's hash -> StartRun{hash, initial pose} -> wait for the
+// robot to finish. Used by `trackstation run` and (later) the GUI; the Transport under the session
+// may be a serial port or the in-process simulated robot.
+//
+// Failures end the procedure with done(false, reason), reason one line: no handshake, parameters
+// not read back equal, upload failed or rejected, start refused, the robot aborted or faulted, the
+// link lost and not back within reconnect_timeout_ms (transport time), no telemetry for
+// telemetry_silence_ms while running. Link loss that recovers is only reported (phase detail); the
+// run goes on if the robot is still running.
+//
+// Thread: the Qt main thread. The Session must outlive the procedure.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <QObject>
+#include <QString>
+#include <QTimer>
+
+#include "trackstation/link/station/session.hpp"
+
+namespace ts::link::station {
+
+struct RunPlan {
+  ParameterValues parameters;
+  std::vector<TrajectorySampleWire> samples;
+  std::uint16_t sample_time_ms = 100;
+  float initial_x_m = 0, initial_y_m = 0, initial_theta_rad = 0;
+  std::uint32_t reconnect_timeout_ms = 10000;  ///< [ms] transport time from "link lost"
+  /// [ms] while running with the link up: no telemetry for this long (and at least 10 Ts) means the
+  /// robot is not running any more (e.g. its failsafe stopped it while the link was down and the
+  /// Status saying so was lost).
+  std::uint32_t telemetry_silence_ms = 3000;
+};
+
+enum class RunPhase : std::uint8_t {
+  kIdle,
+  kHandshake,
+  kParameters,
+  kUpload,
+  kStarting,
+  kRunning,
+  kFinished,
+  kFailed
+};
+const char* to_string(RunPhase phase);
+
+class RunProcedure : public QObject {
+  Q_OBJECT
+ public:
+  RunProcedure(Session& session, RunPlan plan, QObject* parent = nullptr);
+  ~RunProcedure() override;
+
+  /// Starts the session (opens the transport). false, with failure(), if it cannot open; no done().
+  bool begin();
+  RunPhase phase() const { return phase_; }
+  const QString& failure() const { return failure_; }
+  /// The station's trajectory hash (known once the upload has begun).
+  std::optional<std::uint32_t> hash() const { return hash_; }
+  const RunPlan& plan() const { return plan_; }
+  /// Ends the procedure now as failed (e.g. the caller's overall timeout); the robot is told to stop.
+  void abort(const QString& reason);
+
+ signals:
+  void phase_changed(ts::link::station::RunPhase phase, const QString& detail);
+  void upload_progress(int acknowledged, int total);
+  void done(bool ok, const QString& reason);
+
+ private:
+  void set_phase(RunPhase phase, const QString& detail);
+  void fail(const QString& reason);
+  void succeed(const QString& detail);
+  void check_robot_state();
+  void check_link();
+
+  Session& session_;
+  RunPlan plan_;
+  RunPhase phase_ = RunPhase::kIdle;
+  QString failure_;
+  std::optional<std::uint32_t> hash_;
+  std::optional<std::uint64_t> lost_since_ms_;
+  std::uint64_t last_telemetry_ms_ = 0;  // or the start of the running phase
+  QTimer timer_;
+  std::vector<QMetaObject::Connection> connections_;
+};
+
+}  // namespace ts::link::station

@@ -1,0 +1,194 @@
+#include "trackstation/link/station/run_procedure.hpp"
+
+#include <algorithm>
+
+namespace ts::link::station {
+
+const char* to_string(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::kIdle:
+      return "idle";
+    case RunPhase::kHandshake:
+      return "handshake";
+    case RunPhase::kParameters:
+      return "parameters";
+    case RunPhase::kUpload:
+      return "upload";
+    case RunPhase::kStarting:
+      return "starting";
+    case RunPhase::kRunning:
+      return "running";
+    case RunPhase::kFinished:
+      return "finished";
+    case RunPhase::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+RunProcedure::RunProcedure(Session& session, RunPlan plan, QObject* parent)
+    : QObject(parent), session_(session), plan_(std::move(plan)) {
+  auto c = [this](auto... args) { connections_.push_back(QObject::connect(args...)); };
+  c(&session_, &Session::handshake_done, this, [this](const Hello& h) {
+    if (phase_ != RunPhase::kHandshake) return;
+    set_phase(RunPhase::kParameters,
+              QStringLiteral("robot %1 answered (firmware %2.%3.%4); setting parameters")
+                  .arg(h.robot_id)
+                  .arg(h.firmware_major)
+                  .arg(h.firmware_minor)
+                  .arg(h.firmware_patch));
+    session_.set_parameters(plan_.parameters);
+  });
+  c(&session_, &Session::handshake_failed, this, [this](const QString& why) {
+    if (phase_ == RunPhase::kHandshake) fail(QStringLiteral("no handshake: ") + why);
+  });
+  c(&session_, &Session::parameters_read_back, this,
+    [this](const ParameterValues&, bool equal, const QString& diffs) {
+      if (phase_ != RunPhase::kParameters) return;
+      if (!equal) {
+        fail(QStringLiteral("parameters not read back equal: ") + diffs);
+        return;
+      }
+      set_phase(RunPhase::kUpload,
+                QStringLiteral("parameters verified; uploading %1 samples").arg(plan_.samples.size()));
+      hash_ = trajectory_hash(plan_.sample_time_ms, plan_.samples);
+      if (!session_.upload(plan_.samples, plan_.sample_time_ms))
+        fail(QStringLiteral("the trajectory cannot be uploaded (%1 samples, at most %2)")
+                 .arg(plan_.samples.size())
+                 .arg(kMaxTrajectorySamples));
+    });
+  c(&session_, &Session::parameters_failed, this, [this](const QString& why) {
+    if (phase_ == RunPhase::kParameters) fail(QStringLiteral("parameters: ") + why);
+  });
+  c(&session_, &Session::upload_progress, this, [this](int a, int t) { emit upload_progress(a, t); });
+  c(&session_, &Session::upload_finished, this,
+    [this](bool ok, std::uint32_t station_hash, std::uint32_t robot_hash, const QString& why) {
+      if (phase_ != RunPhase::kUpload) return;
+      if (!ok) {
+        fail(QStringLiteral("upload failed: ") + why);
+        return;
+      }
+      set_phase(RunPhase::kStarting, QStringLiteral("upload verified (hash 0x%1 = robot's 0x%2); starting")
+                                         .arg(station_hash, 8, 16, QLatin1Char('0'))
+                                         .arg(robot_hash, 8, 16, QLatin1Char('0')));
+      session_.start_run(station_hash, plan_.initial_x_m, plan_.initial_y_m, plan_.initial_theta_rad);
+    });
+  c(&session_, &Session::run_started, this, [this] {
+    if (phase_ == RunPhase::kStarting) set_phase(RunPhase::kRunning, QStringLiteral("robot running"));
+  });
+  c(&session_, &Session::start_failed, this, [this](const QString& why) {
+    if (phase_ == RunPhase::kStarting) fail(QStringLiteral("start failed: ") + why);
+  });
+  c(&session_, &Session::status_received, this, [this](const Status&) { check_robot_state(); });
+  c(&session_, &Session::telemetry, this, [this](const TelemetrySample&) {
+    last_telemetry_ms_ = session_.now_ms();
+    check_robot_state();
+  });
+  c(&session_, &Session::link_state_changed, this, [this](LinkState state, const QString& why) {
+    if (phase_ == RunPhase::kIdle || phase_ == RunPhase::kFinished || phase_ == RunPhase::kFailed) return;
+    if (state == LinkState::kLost) {
+      if (!lost_since_ms_) lost_since_ms_ = session_.now_ms();
+      emit phase_changed(phase_, QStringLiteral("link lost: ") + why);
+    } else if (state == LinkState::kUp) {
+      lost_since_ms_.reset();
+      last_telemetry_ms_ = session_.now_ms();  // telemetry silence counts from the link's return
+    }
+  });
+  c(&session_, &Session::reconnected, this, [this](const QString& text) {
+    if (phase_ == RunPhase::kFinished || phase_ == RunPhase::kFailed) return;
+    emit phase_changed(phase_, text);
+    check_robot_state();
+  });
+  c(&session_.transport(), &Transport::time_advanced, this, [this] { check_link(); });
+  timer_.setInterval(50);
+  timer_.callOnTimeout(this, &RunProcedure::check_link);
+}
+
+RunProcedure::~RunProcedure() {
+  for (auto& c : connections_) QObject::disconnect(c);
+}
+
+bool RunProcedure::begin() {
+  set_phase(RunPhase::kHandshake,
+            QStringLiteral("opening %1").arg(session_.transport().description().text()));
+  if (!session_.start()) {
+    phase_ = RunPhase::kFailed;
+    failure_ = QStringLiteral("cannot open the device: ") + session_.transport().error_string();
+    return false;
+  }
+  timer_.start();
+  return true;
+}
+
+void RunProcedure::abort(const QString& reason) {
+  if (phase_ == RunPhase::kRunning || phase_ == RunPhase::kStarting) session_.stop_run();
+  fail(reason);
+}
+
+void RunProcedure::set_phase(RunPhase phase, const QString& detail) {
+  if (phase == RunPhase::kRunning) last_telemetry_ms_ = session_.now_ms();
+  phase_ = phase;
+  emit phase_changed(phase, detail);
+}
+
+void RunProcedure::fail(const QString& reason) {
+  if (phase_ == RunPhase::kFinished || phase_ == RunPhase::kFailed) return;
+  timer_.stop();
+  failure_ = reason;
+  set_phase(RunPhase::kFailed, reason);
+  emit done(false, reason);
+}
+
+void RunProcedure::succeed(const QString& detail) {
+  if (phase_ == RunPhase::kFinished || phase_ == RunPhase::kFailed) return;
+  timer_.stop();
+  set_phase(RunPhase::kFinished, detail);
+  emit done(true, detail);
+}
+
+void RunProcedure::check_robot_state() {
+  if (phase_ != RunPhase::kRunning && phase_ != RunPhase::kStarting) return;
+  if (session_.robot_state_source() == StateSource::kNone) return;  // not heard since a reconnect
+  const auto state = session_.robot_state();
+  if (!state) return;
+  const auto status = session_.robot_status();
+  const QString faults = status && status->faults
+                             ? QStringLiteral(" (faults: %1)").arg(describe_faults(status->faults))
+                             : QString();
+  switch (*state) {
+    case RobotState::kFinished:
+      if (phase_ == RunPhase::kRunning) succeed(QStringLiteral("robot finished the trajectory"));
+      break;
+    case RobotState::kAborted:
+    case RobotState::kFault:
+      if (phase_ == RunPhase::kRunning)
+        fail(QStringLiteral("robot %1%2").arg(QLatin1String(to_string(*state)), faults));
+      break;
+    default:
+      break;
+  }
+}
+
+void RunProcedure::check_link() {
+  if (phase_ == RunPhase::kIdle || phase_ == RunPhase::kFinished || phase_ == RunPhase::kFailed) return;
+  const std::uint64_t now = session_.now_ms();
+  if (lost_since_ms_) {
+    if (now - *lost_since_ms_ > plan_.reconnect_timeout_ms)
+      fail(
+          QStringLiteral("link lost and not recovered within %1 s").arg(plan_.reconnect_timeout_ms / 1000.0));
+    return;
+  }
+  const std::uint64_t silence_ms =
+      std::max<std::uint64_t>(plan_.telemetry_silence_ms, 10ull * plan_.sample_time_ms);
+  if (phase_ == RunPhase::kRunning && session_.link_state() == LinkState::kUp &&
+      now - last_telemetry_ms_ > silence_ms) {
+    const auto state = session_.robot_state();
+    fail(QStringLiteral("the robot is not running: no telemetry for %1 s with the link up (state %2%3)")
+             .arg(static_cast<double>(now - last_telemetry_ms_) / 1000.0)
+             .arg(session_.robot_state_source() == StateSource::kNone ? QStringLiteral("unknown, last known ")
+                                                                      : QString())
+             .arg(QLatin1String(state ? to_string(*state) : "unknown")));
+  }
+}
+
+}  // namespace ts::link::station
