@@ -344,8 +344,7 @@ int run_run(const QStringList& arguments) {
     last_decile = decile;
   });
   QObject::connect(&session, &station::Session::event, [&](const QString& text) {
-    if (text.startsWith(QLatin1String("link lost")) || text.startsWith(QLatin1String("device back")) ||
-        text.startsWith(QLatin1String("robot state")))
+    if (text.startsWith(QLatin1String("device back")) || text.startsWith(QLatin1String("robot state")))
       say(text);
   });
 

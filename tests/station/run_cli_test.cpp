@@ -1,0 +1,178 @@
+// `trackstation run` as a user runs it (QProcess): exit codes with one line on stderr, and the
+// telemetry CSV against `trackstation simulate --plant robot` over the in-process robot and over
+// trackstation-robot-sim's pty.
+#include <fcntl.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <QDeadlineTimer>
+#include <QFile>
+#include <QFileInfo>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QThread>
+
+namespace {
+
+struct Result {
+  int code = -1;
+  QString out, err;
+};
+
+Result run(const QString& exe, const QStringList& args, int timeout_ms = 120000) {
+  QProcess p;
+  p.start(exe, args);
+  Result r;
+  if (!p.waitForFinished(timeout_ms)) {
+    p.kill();
+    p.waitForFinished();
+    r.err = "timed out";
+    return r;
+  }
+  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromUtf8(p.readAllStandardOutput());
+  r.err = QString::fromUtf8(p.readAllStandardError());
+  return r;
+}
+
+Result trackstation(const QStringList& args, int timeout_ms = 120000) {
+  return run(TS_TRACKSTATION_EXE, args, timeout_ms);
+}
+
+QString paper_square() {
+  return QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json");
+}
+
+QStringList lines_of(const QString& text) {
+  return text.split('\n', Qt::SkipEmptyParts);
+}
+
+/// Rows of a CSV file as name -> column of numbers.
+std::map<QString, std::vector<double>> read_csv(const QString& path) {
+  QFile f(path);
+  std::map<QString, std::vector<double>> cols;
+  if (!f.open(QIODevice::ReadOnly)) return cols;
+  const QStringList lines = lines_of(QString::fromUtf8(f.readAll()));
+  if (lines.isEmpty()) return cols;
+  const QStringList header = lines.front().split(',');
+  for (qsizetype i = 1; i < lines.size(); ++i) {
+    const QStringList v = lines[i].split(',');
+    for (qsizetype c = 0; c < header.size() && c < v.size(); ++c) cols[header[c]].push_back(v[c].toDouble());
+  }
+  return cols;
+}
+
+/// Every column of the run's first 14 (but the reference ones, which are the trajectory's) equals
+/// simulate's to the telemetry's wire resolution: half of 1 mm, 1 mrad, 1 mm/s, 1 mrad/s.
+void expect_matches_simulate(const QString& run_csv, const QString& simulate_csv) {
+  const auto a = read_csv(run_csv);
+  const auto b = read_csv(simulate_csv);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.at("t").size(), b.at("t").size());
+  for (const char* col : {"t", "x_ref", "y_ref", "theta_ref", "v_ref", "omega_ref"}) {
+    for (std::size_t i = 0; i < a.at(col).size(); ++i)
+      ASSERT_NEAR(a.at(col)[i], b.at(col)[i], 1e-12) << col << " row " << i;
+  }
+  for (const char* col : {"x", "y", "theta", "v", "omega", "e1", "e2", "e3"}) {
+    double worst = 0;
+    for (std::size_t i = 0; i < a.at(col).size(); ++i)
+      worst = std::max(worst, std::abs(a.at(col)[i] - b.at(col)[i]));
+    EXPECT_LE(worst, 0.5e-3 + 2e-5) << col;  // + float rounding of the SI conversion
+  }
+}
+
+TEST(RunCli, NoDeviceExits4WithOneLine) {
+  const Result r =
+      trackstation({"run", "--port", "/nonexistent/ttyTS", "--trajectory", paper_square(), "--quiet"});
+  EXPECT_EQ(r.code, 4);
+  ASSERT_EQ(lines_of(r.err).size(), 1) << r.err.toStdString();
+  EXPECT_EQ(r.err.trimmed().toStdString(),
+            "trackstation run: cannot open the device: /nonexistent/ttyTS: no such device");
+}
+
+TEST(RunCli, UsageErrorsExit2) {
+  Result r = trackstation({"run", "--trajectory", paper_square()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.trimmed().toStdString(),
+            "trackstation run: give exactly one of --port DEVICE and --simulated");
+  r = trackstation({"run", "--port", "/dev/null"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.trimmed().toStdString(), "trackstation run: missing --trajectory FILE");
+  r = trackstation({"run", "--port", "/dev/null", "--trajectory", "/nonexistent.json"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines_of(r.err).size(), 1);
+  r = trackstation({"run", "--port", "/dev/null", "--trajectory", paper_square(), "--ts", "0.0005"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.err.contains("--ts")) << r.err.toStdString();
+  r = trackstation({"run", "--port", "/dev/null", "--trajectory", paper_square(), "--heartbeat-hz", "1"});
+  EXPECT_EQ(r.code, 2);
+  r = trackstation({"help", "run"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(r.out.contains("--trajectory"));
+}
+
+TEST(RunCli, SilentDeviceExits4NoHandshake) {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(grantpt(master), 0);
+  ASSERT_EQ(unlockpt(master), 0);
+  const QString slave = QString::fromLocal8Bit(ptsname(master));
+  const Result r = trackstation({"run", "--port", slave, "--trajectory", paper_square(), "--quiet"});
+  ::close(master);
+  EXPECT_EQ(r.code, 4);
+  ASSERT_EQ(lines_of(r.err).size(), 1) << r.err.toStdString();
+  EXPECT_TRUE(r.err.startsWith("trackstation run: no handshake: no Hello from robot 0 within 3 s"))
+      << r.err.toStdString();
+}
+
+#ifdef TS_HAVE_FW_HOST
+TEST(RunCli, SimulatedPaperSquareEqualsSimulateToTheWireResolution) {
+  QTemporaryDir dir;
+  const QString run_csv = dir.filePath("run.csv"), sim_csv = dir.filePath("sim.csv");
+  const Result r = trackstation({"run", "--simulated", "--trajectory", paper_square(), "--csv", run_csv});
+  ASSERT_EQ(r.code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.contains("Telemetry: 801 of 801 samples")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("robot finished the trajectory"));
+  const Result s =
+      trackstation({"simulate", paper_square(), "--plant", "robot", "--csv", sim_csv, "--quiet"});
+  ASSERT_EQ(s.code, 0) << s.err.toStdString();
+  expect_matches_simulate(run_csv, sim_csv);
+  QFile f(run_csv);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+  EXPECT_TRUE(
+      f.readLine().startsWith("t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
+                              "wheel_left_meas,wheel_right_meas,flags"));
+}
+#endif
+
+#ifdef TS_ROBOT_SIM_EXE
+TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
+  QTemporaryDir dir;
+  const QString link = dir.filePath("robot-link");
+  QProcess sim;
+  // At 20 x the robot's 0.5 s failsafe is 25 ms of wall clock, less than the scheduling jitter of a
+  // loaded test machine; 2 s of simulated time (100 ms of wall clock) keeps the test about the link.
+  sim.start(TS_ROBOT_SIM_EXE,
+            {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "2000"});
+  ASSERT_TRUE(sim.waitForStarted());
+  QDeadlineTimer deadline(10000);
+  while (!QFileInfo::exists(link) && !deadline.hasExpired()) QThread::msleep(20);
+  ASSERT_TRUE(QFileInfo::exists(link));
+  const QString run_csv = dir.filePath("run.csv"), sim_csv = dir.filePath("sim.csv");
+  const Result r = trackstation(
+      {"run", "--port", link, "--trajectory", paper_square(), "--heartbeat-hz", "100", "--csv", run_csv});
+  sim.terminate();
+  if (!sim.waitForFinished(5000)) sim.kill();
+  ASSERT_EQ(r.code, 0) << r.err.toStdString() << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("Telemetry: 801 of 801 samples")) << r.out.toStdString();
+  const Result s =
+      trackstation({"simulate", paper_square(), "--plant", "robot", "--csv", sim_csv, "--quiet"});
+  ASSERT_EQ(s.code, 0);
+  expect_matches_simulate(run_csv, sim_csv);
+}
+#endif
+
+}  // namespace
