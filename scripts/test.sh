@@ -19,3 +19,4 @@ echo "== sanitizer build (build-asan/, ASan + UBSan) =="
 bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DTS_SANITIZE=ON -DTS_BUILD_BENCHMARKS=OFF -DTS_WARNINGS_AS_ERRORS=ON
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --parallel 2 --timeout 900
+bash scripts/fuzz.sh
