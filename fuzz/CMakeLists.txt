@@ -24,10 +24,6 @@ set(TS_WARNINGS_AS_ERRORS OFF)
 set(TS_SANITIZE OFF)
 include(${CMAKE_CURRENT_SOURCE_DIR}/../cmake/TsOptions.cmake)
 
-option(TS_FUZZ_STRICT "Check known protocol issues too (fuzz_messages.cpp, known_issue)" OFF)
-if(TS_FUZZ_STRICT)
-  add_compile_definitions(TS_FUZZ_STRICT)
-endif()
 
 # -fno-sanitize-recover: every UBSan finding aborts, so libFuzzer records it as a crash.
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer

@@ -37,21 +37,6 @@ bool same_bytes(Bytes a, Bytes b) {
   return std::equal(a.begin(), a.end(), b.begin(), b.end());
 }
 
-// Known issue, reported to the protocol's owner (docs/fuzzing.md, "Findings"): WireReader::i24 decodes
-// 0x800000 as -8388608, but WireWriter::i24 saturates to -8388607, so a TelemetryPose holding int24 min
-// re-encodes differently. Until the protocol decides (reject it in decode, or let encode write it), those
-// payloads skip the equality checks; build with -DTS_FUZZ_STRICT=ON to check them too.
-// Reproducer: fuzz/regressions/fuzz_messages/telemetry-pose-int24-min.
-template <typename Msg>
-bool known_issue(const Msg&) {
-  return false;
-}
-#ifndef TS_FUZZ_STRICT
-bool known_issue(const TelemetryPose& m) {
-  return m.x_mm == kInt24Min || m.y_mm == kInt24Min || m.ref_x_mm == kInt24Min || m.ref_y_mm == kInt24Min;
-}
-#endif
-
 template <typename Msg>
 void round_trip(Bytes payload) {
   static_assert(Msg::kPayloadSize <= kMaxPayloadSize);
@@ -69,7 +54,6 @@ void round_trip(Bytes payload) {
   const Bytes encoded = Bytes(buffer).first(*n);
   const auto again = Msg::decode(encoded);
   FUZZ_CHECK(again.has_value());
-  if (known_issue(*m)) return;
   FUZZ_CHECK(same_bytes(encoded, payload));
   const bool has_nan = !(*m == *m);
   if (!has_nan) FUZZ_CHECK(*again == *m);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -42,6 +44,19 @@ Bytes payload_of(const Msg& msg) {
   const auto n = msg.encode(out);
   EXPECT_EQ(n, std::optional<std::size_t>(Msg::kPayloadSize));
   return out;
+}
+
+// Found by fuzz_messages: 0x800000 in an int24 field decoded to a value that encodes differently.
+TEST(Messages, TelemetryPoseRejectsInt24Min) {
+  TelemetryPose pose;
+  pose.x_mm = -8388607;
+  std::array<std::uint8_t, TelemetryPose::kPayloadSize> bytes{};
+  ASSERT_TRUE(pose.encode(bytes));
+  ASSERT_TRUE(TelemetryPose::decode(bytes));
+  bytes[4] = 0x00;  // x_mm at +4, little-endian int24: 00 00 80 = -8388608
+  bytes[5] = 0x00;
+  bytes[6] = 0x80;
+  EXPECT_FALSE(TelemetryPose::decode(bytes));
 }
 
 TEST(Messages, HelloRoundTripAndLayout) {

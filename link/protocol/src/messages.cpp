@@ -150,6 +150,10 @@ std::optional<TelemetryPose> TelemetryPose::decode(std::span<const std::uint8_t>
   m.ref_theta_mrad = r.i16();
   m.flags = r.u8();
   if (!r.done()) return std::nullopt;
+  // The int24 fields are symmetric (+-8388607, what encode writes); 0x800000 is not a valid
+  // encoding (found by fuzz_messages: it decoded to a value that re-encodes differently).
+  for (const std::int32_t v : {m.x_mm, m.y_mm, m.ref_x_mm, m.ref_y_mm})
+    if (v < -kInt24Max) return std::nullopt;
   return m;
 }
 
