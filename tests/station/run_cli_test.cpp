@@ -153,10 +153,11 @@ TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
   QTemporaryDir dir;
   const QString link = dir.filePath("robot-link");
   QProcess sim;
-  // At 20 x the robot's 0.5 s failsafe is 25 ms of wall clock, less than the scheduling jitter of a
-  // loaded test machine; 2 s of simulated time (100 ms of wall clock) keeps the test about the link.
+  // At 20 x the robot's 0.5 s failsafe is 25 ms of wall clock, less than the scheduling stalls of a
+  // loaded test machine (and a stalled simulator catches up with no station bytes in between);
+  // 10 s of simulated time (0.5 s of wall clock) keeps the test about the link.
   sim.start(TS_ROBOT_SIM_EXE,
-            {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "2000"});
+            {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "10000"});
   ASSERT_TRUE(sim.waitForStarted());
   QDeadlineTimer deadline(10000);
   while (!QFileInfo::exists(link) && !deadline.hasExpired()) QThread::msleep(20);
@@ -172,6 +173,48 @@ TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
       trackstation({"simulate", paper_square(), "--plant", "robot", "--csv", sim_csv, "--quiet"});
   ASSERT_EQ(s.code, 0);
   expect_matches_simulate(run_csv, sim_csv);
+}
+
+/// trackstation-robot-sim with its pty at `link`, unplugged at 20 simulated seconds for `away_s`.
+Result run_with_unplug(const QString& link, const QString& failsafe_ms, const QString& away_s) {
+  QProcess sim;
+  sim.start(TS_ROBOT_SIM_EXE, {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms",
+                               failsafe_ms, "--unplug-at", "20", "--replug-after", away_s});
+  if (!sim.waitForStarted()) return {};
+  QDeadlineTimer deadline(10000);
+  while (!QFileInfo::exists(link) && !deadline.hasExpired()) QThread::msleep(20);
+  const Result r =
+      trackstation({"run", "--port", link, "--trajectory", paper_square(), "--heartbeat-hz", "100"});
+  sim.terminate();
+  if (!sim.waitForFinished(5000)) sim.kill();
+  return r;
+}
+
+TEST(RunCli, UnplugAndReplugShorterThanTheFailsafeIsRiddenThrough) {
+  QTemporaryDir dir;
+  // Failsafe 20 s simulated (1 s of wall clock): longer than the pty's absence and the station's
+  // 200 ms reconnect poll (4 s simulated at 20 x).
+  const Result r = run_with_unplug(dir.filePath("robot-link"), "20000", "1");
+  ASSERT_EQ(r.code, 0) << r.err.toStdString() << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("link lost: ")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("reconnected; robot state running")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("robot finished the trajectory"));
+  EXPECT_TRUE(r.out.contains("link lost 1 time(s), reconnected 1"));
+}
+
+TEST(RunCli, UnplugLongerThanTheFailsafeFailsTruthfully) {
+  QTemporaryDir dir;
+  const Result r = run_with_unplug(dir.filePath("robot-link"), "5000", "20");  // away 20 s > failsafe 5 s
+  EXPECT_EQ(r.code, 4) << r.out.toStdString();
+  ASSERT_EQ(lines_of(r.err).size(), 1) << r.err.toStdString();
+  // The robot's own Status, or the station's inference from its silence; never "running".
+  EXPECT_TRUE(r.err.startsWith("trackstation run: robot aborted (faults: heartbeat timeout)") ||
+              r.err.startsWith("trackstation run: the robot is not running"))
+      << r.err.toStdString();
+  EXPECT_TRUE(r.out.contains("reconnected; robot state aborted") ||
+              r.out.contains("reconnected; robot state unknown"))
+      << r.out.toStdString();
+  EXPECT_FALSE(r.out.contains("reconnected; robot state running"));
 }
 #endif
 

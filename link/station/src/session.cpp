@@ -431,6 +431,7 @@ void Session::on_robot_frame(const FrameView& frame) {
       if (!s) break;
       status_ = *s;
       set_robot_state(s->state, StateSource::kStatus);
+      maybe_report_recovery(false);  // "reconnected; robot state ..." before anyone acts on the Status
       emit status_received(*s);
       if (start_request_) {
         if (s->state == RobotState::kRunning) {
@@ -448,7 +449,6 @@ void Session::on_robot_frame(const FrameView& frame) {
       if (stop_request_ && s->state != RobotState::kRunning) stop_request_.reset();
       if (estop_request_ && (s->state == RobotState::kAborted || (s->faults & fault::kEmergencyStop)))
         estop_request_.reset();
-      maybe_report_recovery(false);
       return;
     }
     case MessageType::kTelemetryPose: {
