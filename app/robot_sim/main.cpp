@@ -8,6 +8,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -215,13 +216,24 @@ int run(const Options& o) {
   const std::uint64_t replug_ms = o.unplug_at_s ? unplug_ms + to_ms(o.replug_after_s) : kNever;
   bool unplugged = false, replugged = false;
 
+  // The simulated clock follows wall time x speed but never runs more than kMaxLagMs (simulated)
+  // ahead in one batch: when this process was not scheduled for a while it slips instead of
+  // catching up, so the station's bytes (heartbeats) are not all fed before a long silent batch.
+  const double max_lag_ms = std::max(20.0, 5.0 * o.speed);
+  double sim_origin_ms = 0;  // simulated ms at wall time `start`, shifted on every slip
   const auto start = std::chrono::steady_clock::now();
   std::array<std::uint8_t, 4096> buffer{};
   int status = 0;
   while (!g_stop) {
     const double wall_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const auto target_ms = static_cast<std::uint64_t>(wall_ms * o.speed);
+    double target = sim_origin_ms + wall_ms * o.speed;
+    const double now_sim = static_cast<double>(system.now_ms());
+    if (target - now_sim > max_lag_ms) {
+      sim_origin_ms -= target - now_sim - max_lag_ms;  // slip
+      target = now_sim + max_lag_ms;
+    }
+    const auto target_ms = static_cast<std::uint64_t>(target);
     if (pty) {
       for (;;) {
         const std::size_t n = pty->read(buffer);

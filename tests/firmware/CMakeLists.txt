@@ -9,7 +9,7 @@ gtest_discover_tests(ts_firmware_tests DISCOVERY_TIMEOUT 60)
 # trackstation-robot-sim as a process (pty, --link, reopen, unplug/replug, bad options).
 if(TARGET trackstation-robot-sim)
   add_executable(ts_robot_sim_tests robot_sim_test.cpp)
-  target_link_libraries(ts_robot_sim_tests PRIVATE ts::link_protocol GTest::gtest_main)
+  target_link_libraries(ts_robot_sim_tests PRIVATE ts::link_protocol ts::core GTest::gtest_main)
   target_compile_definitions(ts_robot_sim_tests PRIVATE TS_ROBOT_SIM="$<TARGET_FILE:trackstation-robot-sim>")
   add_dependencies(ts_robot_sim_tests trackstation-robot-sim)
   ts_set_warnings(ts_robot_sim_tests)

@@ -10,16 +10,26 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "trackstation/core/angles.hpp"
+#include "trackstation/core/controller.hpp"
+#include "trackstation/core/plant.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/core/trajectory.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
+#include "trackstation/link/upload.hpp"
 
 namespace {
 
@@ -203,6 +213,118 @@ TEST(RobotSim, UnplugAndReplugAtTheSameLink) {
   EXPECT_FALSE(fs::exists(fs::symlink_status(link)));
   ::close(c.out);
   ::close(c.err);
+}
+
+TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
+  namespace link = ts::link;
+  namespace core = ts::core;
+  const std::string path = temp_link("c");
+  Child c = spawn({"--link", path, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "5000",
+                   "--quit-after", "300"});
+  ASSERT_TRUE(read_line(c.out, 5000).has_value());
+  const int fd = open_port(path);
+  ASSERT_GE(fd, 0);
+
+  core::SegmentPath square{{0, 0, 0},
+                           {core::Straight{0.1, 20}, core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
+                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
+                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20}}};
+  const core::Trajectory trajectory = core::sample_segments(square, 0.1);
+  std::vector<link::TrajectorySampleWire> samples;
+  for (const auto& r : trajectory.samples)
+    samples.push_back({static_cast<float>(r.x_m), static_cast<float>(r.y_m), static_cast<float>(r.theta_rad),
+                       static_cast<float>(r.v_mps), static_cast<float>(r.omega_radps)});
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+
+  // A station on the real clock. Heartbeats every 10 ms of wall time = 200 ms of simulated time at 20x;
+  // the failsafe timeout is 5 s simulated (250 ms of wall time: a busy machine may not schedule this
+  // test for 25 ms, which at 20x would be the default 0.5 s).
+  const auto t0 = Clock::now();
+  auto now_ms = [&] {
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
+  };
+  std::uint8_t seq = 0;
+  auto send = [&](const auto& msg) {
+    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
+    const auto n = link::encode_message(msg, link::address::kStation, link::address::robot(0), seq++, wire);
+    ASSERT_TRUE(n.has_value());
+    const ssize_t w = ::write(fd, wire.data(), *n);
+    ASSERT_EQ(w, static_cast<ssize_t>(*n)) << std::strerror(errno) << " at " << now_ms() << " ms";
+  };
+  link::UploadSender sender(samples, 100, 1);
+  link::Deframer deframer;
+  std::vector<link::RobotState> states;
+  std::map<std::uint32_t, link::TelemetryPose> poses;
+  std::map<std::uint32_t, link::TelemetryControl> controls;
+  bool started = false;
+  std::uint32_t last_heartbeat = 0;
+  std::array<std::uint8_t, 512> buffer{};
+  while (now_ms() < 30000 && !(states.size() > 0 && states.back() == link::RobotState::kFinished)) {
+    const std::uint32_t now = now_ms();
+    if (now - last_heartbeat >= 10) {
+      last_heartbeat = now;
+      send(link::Heartbeat{now, 0});
+    }
+    if (!started) {
+      sender.tick(now);
+      while (auto out = sender.poll(now)) {
+        if (out->type == link::MessageType::kUploadBegin) {
+          send(out->begin);
+        } else {
+          send(out->chunk);
+        }
+      }
+      ASSERT_NE(sender.state(), link::UploadSenderState::kFailed);
+      if (sender.state() == link::UploadSenderState::kDone) {
+        send(link::StartRun{hash, 0.0f, -0.5f, 0.0f});
+        started = true;
+      }
+    }
+    pollfd p{fd, POLLIN, 0};
+    ::poll(&p, 1, 2);
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n <= 0) continue;
+    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(n)),
+                  [&](const link::FrameView& f) {
+                    const std::uint32_t t = now_ms();
+                    if (auto m = link::decode_message<link::UploadAck>(f)) sender.on_ack(*m, t);
+                    if (auto m = link::decode_message<link::UploadResult>(f)) sender.on_result(*m, t);
+                    if (auto m = link::decode_message<link::Status>(f)) states.push_back(m->state);
+                    if (auto m = link::decode_message<link::TelemetryPose>(f)) poses[m->t_ms] = *m;
+                    if (auto m = link::decode_message<link::TelemetryControl>(f)) controls[m->t_ms] = *m;
+                  });
+  }
+  ::close(fd);
+  ::kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(c.pid, 5000), 0);
+  ::close(c.out);
+  ::close(c.err);
+  EXPECT_EQ(states, (std::vector<link::RobotState>{link::RobotState::kLoaded, link::RobotState::kRunning,
+                                                   link::RobotState::kFinished}));
+
+  core::RobotPlant plant(core::RobotProfile{}, 1);
+  core::LinearTrackingController controller(core::FixedGains{});
+  const core::RunResult run =
+      core::run_closed_loop(trajectory, controller, plant, core::Pose{0, -0.5, 0}, core::DriveGeometry{});
+  ASSERT_EQ(poses.size(), run.samples.size());
+  ASSERT_EQ(controls.size(), run.samples.size());
+  double dpos = 0, de = 0;
+  for (std::size_t k = 0; k < run.samples.size(); ++k) {
+    const auto pose = poses.find(static_cast<std::uint32_t>(k * 100));
+    const auto control = controls.find(static_cast<std::uint32_t>(k * 100));
+    ASSERT_TRUE(pose != poses.end() && control != controls.end()) << k;
+    const link::TelemetrySample t = link::telemetry_sample(pose->second, control->second);
+    const core::RunSample& s = run.samples[k];
+    dpos = std::max({dpos, std::abs(t.x_m - s.pose.x_m), std::abs(t.y_m - s.pose.y_m)});
+    de = std::max({de, std::abs(t.e2_m - s.control.error.e2_m),
+                   std::abs(ts::core::wrap_to_pi(t.theta_rad - s.pose.theta_rad))});
+  }
+  std::printf("over the pty at 20x: %zu samples, pose %.3g m, e2/heading %.3g\n", run.samples.size(), dpos,
+              de);
+  const double count = 2.0 * M_PI * 0.08 / core::RobotProfile{}.counts_per_wheel_rev();
+  EXPECT_LE(dpos, 0.0005 + 2 * count);
+  EXPECT_LE(de, 0.0005 + 2 * count / 0.4);
 }
 
 }  // namespace
