@@ -53,6 +53,7 @@ TEST(InProcess, HandshakeWithTheSimulatedRobot) {
   ASSERT_TRUE(wait_until([&] { return hello.has_value(); }));
   EXPECT_EQ(session.link_state(), LinkState::kUp);
   EXPECT_TRUE(session.stats().robot.rtt_last_ms);
+  EXPECT_TRUE(session.stats().bridge.hello);  // the bridge answered the broadcast Hello
   // A few simulated seconds: heartbeats keep the link up and the bridge reports its LinkStats.
   const std::uint64_t t0 = session.now_ms();
   ASSERT_TRUE(wait_until([&] { return session.now_ms() > t0 + 3000; }));

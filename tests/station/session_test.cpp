@@ -61,7 +61,7 @@ TEST_F(SessionTest, HandshakeSendsHelloAndCompletesOnTheRobotsHello) {
   ASSERT_EQ(sent.size(), 1u);
   ASSERT_TRUE(sent[0].as<Hello>());
   EXPECT_EQ(sent[0].header.source, address::kStation);
-  EXPECT_EQ(sent[0].header.destination, kRobot);
+  EXPECT_EQ(sent[0].header.destination, address::kBroadcast);  // the bridge answers too
 
   transport.now += 25;
   transport.feed(frame_of(robot_hello(), kRobot, 0));
@@ -71,6 +71,13 @@ TEST_F(SessionTest, HandshakeSendsHelloAndCompletesOnTheRobotsHello) {
   ASSERT_TRUE(session.stats().robot.rtt_last_ms);
   EXPECT_DOUBLE_EQ(*session.stats().robot.rtt_last_ms, 25.0);
   ASSERT_TRUE(session.stats().robot.hello);
+  EXPECT_FALSE(session.stats().bridge.hello);
+  Hello bridge;
+  bridge.firmware_minor = 3;
+  transport.feed(frame_of(bridge, address::kBridge, 0));
+  ASSERT_TRUE(session.stats().bridge.hello);
+  EXPECT_EQ(session.stats().bridge.hello->firmware_minor, 3);
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
 
   // Heartbeats at 5 Hz: one right after the handshake, then every 200 ms.
   transport.take_sent();

@@ -157,7 +157,9 @@ void Session::send_hello() {
   hello.capabilities = capability::kTelemetry | capability::kTrajectoryUpload | capability::kScheduledGains;
   hello.robot_id = 0;
   last_hello_ms_ = now_ms();
-  send(hello, robot_address_);
+  // Broadcast: the bridge answers it and relays it, the robot answers it; one sequence number, so
+  // neither sees a gap for a frame meant for the other.
+  send(hello, address::kBroadcast);
 }
 
 void Session::send_heartbeat() {
@@ -324,6 +326,8 @@ void Session::on_frame(const FrameView& frame) {
     switch (frame.header.type) {
       case MessageType::kHello:
         if (auto h = decode_message<Hello>(frame)) {
+          if (!node->hello || now_ms() - last_hello_ms_ < config_.hello_retry_ms)
+            note_rtt(*node, last_hello_ms_);
           node->hello = *h;
           emit event(QStringLiteral("bridge said Hello (firmware %1.%2.%3)")
                          .arg(h->firmware_major)

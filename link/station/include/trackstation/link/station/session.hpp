@@ -2,8 +2,9 @@
 // The station's session with one robot behind a bridge, on top of any Transport:
 //
 //   deframing (link::Deframer and its counters) -> dispatch by message type
-//   handshake:   Hello to the robot, repeated every hello_retry_ms until the robot's Hello arrives,
-//                handshake_failed() after handshake_timeout_ms. A bridge Hello is recorded if sent.
+//   handshake:   Hello (broadcast: the bridge answers and relays it), repeated every hello_retry_ms
+//                until the robot's Hello arrives; handshake_failed() after handshake_timeout_ms.
+//                The bridge's Hello is recorded (and timed).
 //   heartbeats:  to the robot at heartbeat_hz (default 5 Hz) while the link is up or lost-but-open;
 //                last_seen_sequence = the last sequence received from the robot.
 //   parameters:  set_parameters() sends SetParameters (repeated until Parameters arrives) and
