@@ -207,7 +207,7 @@ int run(const Options& o) {
   std::optional<Pty> pty = plug(o, error);
   if (!pty) {
     std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
-    return 1;
+    return error.rfind("--link", 0) == 0 ? 2 : 1;  // a bad --link is a bad option
   }
   ts::firmware::host::HostSystem system(o.system);
   constexpr std::uint64_t kNever = UINT64_MAX;

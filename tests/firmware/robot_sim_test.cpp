@@ -138,7 +138,8 @@ TEST(RobotSim, BadOptionIsOneLineOnStderrAndExit2) {
                                              {"--speed", "0"},
                                              {"--initial", "1,2"},
                                              {"--bogus"},
-                                             {"--profile", "/nonexistent.json"}}) {
+                                             {"--profile", "/nonexistent.json"},
+                                             {"--link", "/nonexistent-dir/port"}}) {
     Child c = spawn(args);
     EXPECT_EQ(wait_exit(c.pid, 5000), 2) << args[0];
     std::array<char, 1024> text{};
