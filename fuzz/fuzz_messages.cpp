@@ -136,7 +136,16 @@ void telemetry_merge(Bytes payload) {
   if (payload.size() != TelemetryPose::kPayloadSize + TelemetryControl::kPayloadSize) return;
   const auto pose = TelemetryPose::decode(payload.first(TelemetryPose::kPayloadSize));
   const auto control = TelemetryControl::decode(payload.subspan(TelemetryPose::kPayloadSize));
-  FUZZ_CHECK(pose && control);
+  FUZZ_CHECK(control);
+  if (!pose) {
+    // The only TelemetryPose payload of the right size that decode refuses: an int24 field holding
+    // 0x800000 (outside the symmetric +-8388607; see docs/fuzzing.md, Findings).
+    const auto int24_at = [&](std::size_t at) {
+      return payload[at] == 0x00 && payload[at + 1] == 0x00 && payload[at + 2] == 0x80;
+    };
+    FUZZ_CHECK(int24_at(4) || int24_at(7) || int24_at(12) || int24_at(15));
+    return;
+  }
   const TelemetrySample s = telemetry_sample(*pose, *control);
   FUZZ_CHECK(s.t_ms == pose->t_ms);
   FUZZ_CHECK(s.flags == (pose->flags | control->flags));
