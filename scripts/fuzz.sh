@@ -44,7 +44,7 @@ for h in "${harnesses[@]}"; do
 
   cp -r "fuzz/corpus/$h" "$work/corpus-$h"
   log="$work/$h.log"
-  if "$build/$h" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=25 -print_final_stats=1 \
+  if "$build/$h" -seed="${TS_FUZZ_SEED:-1}" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=25 -print_final_stats=1 \
     -artifact_prefix="$artifacts/$h-" "$work/corpus-$h" >"$log" 2>&1; then
     # The last status line (e.g. "#412345 DONE cov: 312 ft: 1204 corp: 210/9Kb exec/s: 20617 rss: 48Mb").
     line="$(grep -E '^#[0-9]+' "$log" | tail -n 1)"
