@@ -20,6 +20,7 @@
 #include "trackstation/core/runner.hpp"
 #include "trackstation/formats/profile_file.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/ui/report.hpp"
 #include "trackstation/ui/run_plots.hpp"
 
 namespace ts::app {
@@ -104,128 +105,53 @@ std::string plant_label(const SimulateSettings& s) {
 
 // ---------------------------------------------------------------------------------------------
 
-/// Column order is part of the CLI contract (docs/cli.md).
-constexpr const char* kCsvHeader =
-    "t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
-    "v_meas,omega_meas,wheel_left_cmd,wheel_right_cmd,wheel_left_meas,wheel_right_meas,"
-    "x_true,y_true,theta_true,k1,k2,k3,saturated";
-
-QByteArray run_csv(const core::RunResult& result) {
-  std::string out = kCsvHeader;
-  out += '\n';
-  out.reserve(result.samples.size() * 27 * 24);
-  for (const core::RunSample& s : result.samples) {
-    const double row[] = {s.reference.t_s,
-                          s.reference.x_m,
-                          s.reference.y_m,
-                          s.reference.theta_rad,
-                          s.reference.v_mps,
-                          s.reference.omega_radps,
-                          s.pose.x_m,
-                          s.pose.y_m,
-                          s.pose.theta_rad,
-                          s.control.command.v_mps,
-                          s.control.command.omega_radps,
-                          s.control.error.e1_m,
-                          s.control.error.e2_m,
-                          s.control.error.e3_rad,
-                          s.measured.v_mps,
-                          s.measured.omega_radps,
-                          s.wheel_command.left_mps,
-                          s.wheel_command.right_mps,
-                          s.wheel_measured.left_mps,
-                          s.wheel_measured.right_mps,
-                          s.true_pose.x_m,
-                          s.true_pose.y_m,
-                          s.true_pose.theta_rad,
-                          s.control.gains.k1,
-                          s.control.gains.k2,
-                          s.control.gains.k3};
-    for (double v : row) {
-      out += format_g17(v);
-      out += ',';
-    }
-    out += s.saturated ? '1' : '0';
-    out += '\n';
-  }
-  return QByteArray::fromStdString(out);
-}
-
-void write_segment_metrics(JsonWriter& j, const core::SegmentMetrics& m) {
-  j.begin_object();
-  j.key("label").value(m.label);
-  j.key("t_start_s").value(m.t_start_s);
-  j.key("t_end_s").value(m.t_end_s);
-  j.key("samples").value(m.samples);
-  j.key("rms_position_error_m").value(m.rms_position_error_m);
-  j.key("max_position_error_m").value(m.max_position_error_m);
-  j.key("rms_abs_e3_rad").value(m.rms_abs_e3_rad);
-  j.key("max_abs_e3_rad").value(m.max_abs_e3_rad);
-  j.key("final_position_error_m").value(m.final_position_error_m);
-  j.key("final_abs_e3_rad").value(m.final_abs_e3_rad);
-  j.key("settling_time_s").optional(m.settling_time_s);
-  j.key("max_abs_v_mps").value(m.max_abs_v_mps);
-  j.key("max_abs_omega_radps").value(m.max_abs_omega_radps);
-  j.key("max_abs_wheel_command_mps").value(m.max_abs_wheel_command_mps);
-  j.key("max_abs_wheel_measured_mps").value(m.max_abs_wheel_measured_mps);
-  j.key("saturated_time_s").value(m.saturated_time_s);
-  j.end_object();
-}
-
+/// The document is ui::metrics_json (the same keys as the report's metrics.json); the settings
+/// are simulate's own.
 QByteArray metrics_json(const SimulateSettings& s, const std::string& trajectory_name,
                         const std::string& profile_name, double ts_s, const core::Pose& initial,
                         const core::MetricsOptions& options, const core::RunMetrics& metrics) {
-  JsonWriter j;
-  j.begin_object();
-  j.key("format").value("trackstation.metrics");
-  j.key("version").value(1);
-  j.key("settings").begin_object();
-  j.key("trajectory").value(trajectory_name);
-  j.key("trajectory_file").value(s.trajectory_path.toStdString());
-  j.key("trajectory_form").value(s.from_csv ? "csv" : "json");
-  j.key("controller").value("linear");
-  j.key("plant").value(s.plant.toStdString());
-  if (s.plant == "ideal") {
-    j.key("integrator").value(s.integrator == core::Integrator::kEuler ? "euler" : "exact");
-  } else {
-    j.key("integrator").null();
-  }
-  j.key("gains").begin_object();
-  if (const auto* f = std::get_if<core::FixedGains>(&s.gains)) {
-    j.key("mode").value("fixed");
-    j.key("k1").value(f->k1);
-    j.key("k2").value(f->k2);
-    j.key("k3").value(f->k3);
-  } else {
-    const auto& g = std::get<core::ScheduledGains>(s.gains);
-    j.key("mode").value("scheduled");
-    j.key("zeta").value(g.zeta);
-    j.key("g").value(g.g);
-  }
-  j.end_object();
-  j.key("sample_time_s").value(ts_s);
-  j.key("seed").value(s.seed);
-  j.key("initial_pose").begin_object();
-  j.key("x_m").value(initial.x_m);
-  j.key("y_m").value(initial.y_m);
-  j.key("theta_rad").value(initial.theta_rad);
-  j.end_object();
-  j.key("profile").value(profile_name);
-  if (s.profile_path.isEmpty()) {
-    j.key("profile_file").null();
-  } else {
-    j.key("profile_file").value(s.profile_path.toStdString());
-  }
-  j.key("settle_band_position_m").value(options.settle_band_position_m);
-  j.key("settle_band_heading_rad").value(options.settle_band_heading_rad);
-  j.end_object();
-  j.key("run");
-  write_segment_metrics(j, metrics.run);
-  j.key("segments").begin_array();
-  for (const auto& m : metrics.segments) write_segment_metrics(j, m);
-  j.end_array();
-  j.end_object();
-  return QByteArray::fromStdString(j.str());
+  return QByteArray::fromStdString(ui::metrics_json(metrics, [&](JsonWriter& j) {
+    j.begin_object();
+    j.key("trajectory").value(trajectory_name);
+    j.key("trajectory_file").value(s.trajectory_path.toStdString());
+    j.key("trajectory_form").value(s.from_csv ? "csv" : "json");
+    j.key("controller").value("linear");
+    j.key("plant").value(s.plant.toStdString());
+    if (s.plant == "ideal") {
+      j.key("integrator").value(s.integrator == core::Integrator::kEuler ? "euler" : "exact");
+    } else {
+      j.key("integrator").null();
+    }
+    j.key("gains").begin_object();
+    if (const auto* f = std::get_if<core::FixedGains>(&s.gains)) {
+      j.key("mode").value("fixed");
+      j.key("k1").value(f->k1);
+      j.key("k2").value(f->k2);
+      j.key("k3").value(f->k3);
+    } else {
+      const auto& g = std::get<core::ScheduledGains>(s.gains);
+      j.key("mode").value("scheduled");
+      j.key("zeta").value(g.zeta);
+      j.key("g").value(g.g);
+    }
+    j.end_object();
+    j.key("sample_time_s").value(ts_s);
+    j.key("seed").value(s.seed);
+    j.key("initial_pose").begin_object();
+    j.key("x_m").value(initial.x_m);
+    j.key("y_m").value(initial.y_m);
+    j.key("theta_rad").value(initial.theta_rad);
+    j.end_object();
+    j.key("profile").value(profile_name);
+    if (s.profile_path.isEmpty()) {
+      j.key("profile_file").null();
+    } else {
+      j.key("profile_file").value(s.profile_path.toStdString());
+    }
+    j.key("settle_band_position_m").value(options.settle_band_position_m);
+    j.key("settle_band_heading_rad").value(options.settle_band_heading_rad);
+    j.end_object();
+  }));
 }
 
 std::string summary(const SimulateSettings& s, const std::string& name, const core::Trajectory& trajectory,
@@ -317,7 +243,7 @@ int run_simulate(const QStringList& arguments) {
 
   // Outputs, rendered before anything is written.
   QByteArray csv, json;
-  if (!s.csv_path.isEmpty()) csv = run_csv(result);
+  if (!s.csv_path.isEmpty()) csv = QByteArray::fromStdString(ui::run_csv(result.samples));
   if (!s.metrics_path.isEmpty())
     json = metrics_json(s, name, profile.name, ts_s, initial, metrics_options, metrics);
   std::vector<ui::RenderedImage> images;

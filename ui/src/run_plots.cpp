@@ -9,6 +9,7 @@
 #include <QDir>
 #include <QFileInfo>
 #include <QSaveFile>
+#include <QSvgGenerator>
 
 #include <qcustomplot.h>
 
@@ -587,40 +588,141 @@ void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& dat
 
 // ---------------------------------------------------------------------------------------------
 
-namespace {
+bool LinkPlotData::has_data() const {
+  return std::any_of(nodes.begin(), nodes.end(), [](const LinkStatSeries& n) { return !n.t_s.empty(); });
+}
 
-template <typename Data>
-RenderedImage render(const char* file_name, void (*configure)(QCustomPlot&, const Data&), const Data& data,
-                     int w, int h) {
+void configure_link_plot(QCustomPlot& plot, const LinkPlotData& data) {
+  QCPLayoutGrid* body =
+      reset_plot(plot, title_text("Link statistics", data.trajectory_name, data.settings_label));
+  double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+  for (const LinkStatSeries& n : data.nodes) {
+    for (double t : n.t_s) {
+      if (!std::isfinite(t)) continue;
+      t_lo = std::min(t_lo, t);
+      t_hi = std::max(t_hi, t);
+    }
+  }
+  const QCPRange tr =
+      t_hi > t_lo ? QCPRange(t_lo, t_hi) : (t_lo <= t_hi ? QCPRange(t_lo, t_lo + 1.0) : QCPRange(0, 1));
+  auto rects = stacked_time_rects(plot, body,
+                                  {QStringLiteral("bytes/s"), QStringLiteral("frames/s"),
+                                   QStringLiteral("CRC errors"), QStringLiteral("loss [%]")},
+                                  tr);
+  const QColor colors[] = {kRobotColor, kCommandColor, kMeasuredColor, kTruthColor};
+  std::vector<const std::vector<double>*> columns[4];
+  for (std::size_t row = 0; row < 4; ++row) {
+    QCPLegend* legend = inset_legend(plot, rects[row], Qt::AlignTop | Qt::AlignRight);
+    for (std::size_t i = 0; i < data.nodes.size(); ++i) {
+      const LinkStatSeries& n = data.nodes[i];
+      const std::vector<double>* values[4] = {&n.bytes_per_s, &n.frames_per_s, &n.crc_errors,
+                                              &n.loss_percent};
+      const std::vector<double>& v = *values[row];
+      if (v.empty() || n.t_s.empty()) continue;
+      const std::size_t count = std::min(v.size(), n.t_s.size());
+      const std::vector<double> keys(n.t_s.begin(), n.t_s.begin() + static_cast<std::ptrdiff_t>(count));
+      const std::vector<double> vals(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(count));
+      // CRC errors are a running count: a step; rates are per report interval: a line.
+      add_graph(plot, rects[row], keys, vals, QString::fromStdString(n.node), pen(colors[i % 4], 1.8),
+                row == 2 ? QCPGraph::lsStepLeft : QCPGraph::lsLine)
+          ->addToLegend(legend);
+      columns[row].push_back(&v);
+    }
+    std::pair<double, double> mm{0.0, 1.0};
+    for (const auto* c : columns[row]) {
+      for (double x : *c) {
+        if (std::isfinite(x)) mm.second = std::max(mm.second, x);
+      }
+    }
+    mm.first = 0.0;  // counts and rates: from zero
+    QCPRange range = padded_range(mm, 1.0);
+    range.lower = 0.0;
+    range.upper += 0.25 * range.size();  // room for the legend
+    rects[row]->axis(QCPAxis::atLeft)->setRange(range);
+  }
+  plot.setViewport(plot.rect());
+  plot.replot();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::vector<RenderedImage> render_plot(const std::string& stem,
+                                       const std::function<void(QCustomPlot&)>& configure, int w, int h,
+                                       unsigned formats) {
   if (w <= 0 || h <= 0) throw std::invalid_argument("plot size must be positive");
   QCustomPlot plot;
   plot.resize(w, h);
-  configure(plot, data);
-  const QPixmap pixmap = plot.toPixmap(w, h, 1.0);
-  QByteArray bytes;
-  QBuffer buffer(&bytes);
-  buffer.open(QIODevice::WriteOnly);
-  if (pixmap.isNull() || !pixmap.save(&buffer, "PNG")) {
-    throw std::runtime_error(std::string(file_name) + ": cannot render the plot to PNG");
+  configure(plot);
+  std::vector<RenderedImage> out;
+  if ((formats & kPng) != 0u) {
+    const std::string file_name = stem + ".png";
+    const QPixmap pixmap = plot.toPixmap(w, h, 1.0);
+    QByteArray bytes;
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    if (pixmap.isNull() || !pixmap.save(&buffer, "PNG")) {
+      throw std::runtime_error(file_name + ": cannot render the plot to PNG");
+    }
+    out.push_back({file_name, bytes});
   }
-  return {file_name, bytes};
+  if ((formats & kSvg) != 0u) {
+    const std::string file_name = stem + ".svg";
+    QByteArray bytes;
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    QSvgGenerator generator;
+    generator.setOutputDevice(&buffer);
+    generator.setSize(QSize(w, h));
+    generator.setViewBox(QRect(0, 0, w, h));
+    generator.setTitle(QString::fromStdString(stem));
+    generator.setDescription(QStringLiteral("TrackStation plot"));
+    QCPPainter painter;
+    if (!painter.begin(&generator)) throw std::runtime_error(file_name + ": cannot render the plot to SVG");
+    painter.setMode(QCPPainter::pmVectorized);
+    painter.setMode(QCPPainter::pmNoCaching);
+    plot.toPainter(&painter, w, h);
+    painter.end();
+    if (bytes.isEmpty()) throw std::runtime_error(file_name + ": cannot render the plot to SVG");
+    out.push_back({file_name, bytes});
+  }
+  return out;
+}
+
+namespace {
+
+template <typename Data>
+void append_plot(std::vector<RenderedImage>& out, const char* stem,
+                 void (*configure)(QCustomPlot&, const Data&), const Data& data, int w, int h,
+                 unsigned formats) {
+  auto images = render_plot(
+      stem, [&](QCustomPlot& plot) { configure(plot, data); }, w, h, formats);
+  for (auto& image : images) out.push_back(std::move(image));
 }
 
 }  // namespace
 
-std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px, int height_px) {
+std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px, int height_px,
+                                            unsigned formats) {
   std::vector<RenderedImage> out;
-  out.push_back(render("xy.png", &configure_xy_plot, data, width_px, height_px));
-  out.push_back(render("velocities.png", &configure_velocity_plot, data, width_px, height_px));
-  out.push_back(render("errors.png", &configure_error_plot, data, width_px, height_px));
+  append_plot(out, "xy", &configure_xy_plot, data, width_px, height_px, formats);
+  append_plot(out, "velocities", &configure_velocity_plot, data, width_px, height_px, formats);
+  append_plot(out, "errors", &configure_error_plot, data, width_px, height_px, formats);
   return out;
 }
 
 std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px,
-                                                   int height_px) {
+                                                   int height_px, unsigned formats) {
   std::vector<RenderedImage> out;
-  out.push_back(render("reference_xy.png", &configure_reference_xy_plot, data, width_px, height_px));
-  out.push_back(render("feedforward.png", &configure_feedforward_plot, data, width_px, height_px));
+  append_plot(out, "reference_xy", &configure_reference_xy_plot, data, width_px, height_px, formats);
+  append_plot(out, "feedforward", &configure_feedforward_plot, data, width_px, height_px, formats);
+  return out;
+}
+
+std::vector<RenderedImage> render_link_plots(const LinkPlotData& data, int width_px, int height_px,
+                                             unsigned formats) {
+  std::vector<RenderedImage> out;
+  if (!data.has_data()) return out;
+  append_plot(out, "link", &configure_link_plot, data, width_px, height_px, formats);
   return out;
 }
 
@@ -631,7 +733,7 @@ std::vector<std::string> write_images(const std::vector<RenderedImage>& images, 
   for (const RenderedImage& image : images) {
     const QString path = QDir(qdir).filePath(QString::fromStdString(image.file_name));
     QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly) || file.write(image.png) != image.png.size() || !file.commit()) {
+    if (!file.open(QIODevice::WriteOnly) || file.write(image.bytes) != image.bytes.size() || !file.commit()) {
       throw std::runtime_error(path.toStdString() + ": cannot write: " + file.errorString().toStdString());
     }
     written.push_back(path.toStdString());
@@ -640,13 +742,13 @@ std::vector<std::string> write_images(const std::vector<RenderedImage>& images, 
 }
 
 std::vector<std::string> write_run_plots(const RunPlotData& data, const std::string& dir, int width_px,
-                                         int height_px) {
-  return write_images(render_run_plots(data, width_px, height_px), dir);
+                                         int height_px, unsigned formats) {
+  return write_images(render_run_plots(data, width_px, height_px, formats), dir);
 }
 
 std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir,
-                                                int width_px, int height_px) {
-  return write_images(render_trajectory_plots(data, width_px, height_px), dir);
+                                                int width_px, int height_px, unsigned formats) {
+  return write_images(render_trajectory_plots(data, width_px, height_px, formats), dir);
 }
 
 }  // namespace ts::ui

@@ -8,6 +8,7 @@
 // Ownership: configure_* clear the plot and then own nothing; every item, graph and layout
 // element they create is owned by the QCustomPlot passed in.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,24 @@ TrajectoryPlotData make_trajectory_plot_data(const core::Trajectory& trajectory,
                                              const core::DriveGeometry& geometry,
                                              const core::RobotLimits& limits, std::string settings_label);
 
+/// Link statistics of one node (robot or bridge) against time, one entry per report (once a
+/// second on a live link). A quantity left empty is not drawn for that node.
+struct LinkStatSeries {
+  std::string node;  // "robot", "bridge": the legend's name
+  std::vector<double> t_s;
+  std::vector<double> bytes_per_s, frames_per_s;
+  std::vector<double> crc_errors;    // cumulative count since the start
+  std::vector<double> loss_percent;  // frames lost on the link [%]
+};
+
+/// The link statistics plot's data; drawn only when some series has samples (has_data()).
+struct LinkPlotData {
+  std::string trajectory_name;
+  std::string settings_label;
+  std::vector<LinkStatSeries> nodes;
+  bool has_data() const;
+};
+
 // ---------------------------------------------------------------------------------------------
 // Configure a plot. Each clears `plot` first. The XY plots give both axes the same metres per
 // pixel for the plot's current size: after resizing the widget call apply_equal_scale again.
@@ -70,6 +89,8 @@ void configure_error_plot(QCustomPlot& plot, const RunPlotData& data);
 void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& data);
 /// Three stacked axis rects: v_r, omega_r, and wheel speeds with the profile's limit.
 void configure_feedforward_plot(QCustomPlot& plot, const TrajectoryPlotData& data);
+/// Four stacked axis rects: bytes/s, frames/s, CRC errors, loss % against t, one series per node.
+void configure_link_plot(QCustomPlot& plot, const LinkPlotData& data);
 
 /// Sets the ranges of the plot's first axis rect so that both axes have the same metres per
 /// pixel and the box [x_min, x_max] x [y_min, y_max] (plus a margin) is visible. Relayouts the
@@ -79,18 +100,33 @@ void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_m
 // ---------------------------------------------------------------------------------------------
 // Rendering.
 
+/// One output file in memory: a plot (PNG or SVG) or any other file of a report.
 struct RenderedImage {
-  std::string file_name;  // "xy.png"
-  QByteArray png;
+  std::string file_name;  // "xy.png", "xy.svg"
+  QByteArray bytes;
 };
 
-/// Builds one QCustomPlot per figure at width_px x height_px and renders it to PNG bytes.
-/// Files: xy.png, velocities.png, errors.png.
-std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px = 1000,
-                                            int height_px = 700);
-/// Files: reference_xy.png, feedforward.png.
+/// Which encodings render_* produce for each plot (a bit set).
+enum ImageFormat : unsigned { kPng = 1u, kSvg = 2u, kPngAndSvg = 3u };
+
+/// Renders one configured plot at width_px x height_px: "<stem>.png" (a raster at 1 px per
+/// unit) and/or "<stem>.svg" (vector, QSvgGenerator; size and viewBox width_px x height_px), in
+/// that order. Every plot in this file goes through here. Throws std::invalid_argument for a
+/// non-positive size, std::runtime_error when an encoding fails.
+std::vector<RenderedImage> render_plot(const std::string& stem,
+                                       const std::function<void(QCustomPlot&)>& configure, int width_px,
+                                       int height_px, unsigned formats = kPng);
+
+/// Builds one QCustomPlot per figure at width_px x height_px and renders it.
+/// Files: xy, velocities, errors (.png, and .svg when asked).
+std::vector<RenderedImage> render_run_plots(const RunPlotData& data, int width_px = 1000, int height_px = 700,
+                                            unsigned formats = kPng);
+/// Files: reference_xy, feedforward.
 std::vector<RenderedImage> render_trajectory_plots(const TrajectoryPlotData& data, int width_px = 1000,
-                                                   int height_px = 700);
+                                                   int height_px = 700, unsigned formats = kPng);
+/// File: link (.png/.svg); nothing when !data.has_data().
+std::vector<RenderedImage> render_link_plots(const LinkPlotData& data, int width_px = 1000,
+                                             int height_px = 800, unsigned formats = kPng);
 
 /// Creates `dir` if missing and writes each image through a QSaveFile (a failed write leaves no
 /// partial file). Returns the paths written. Throws std::runtime_error naming the file.
@@ -98,8 +134,9 @@ std::vector<std::string> write_images(const std::vector<RenderedImage>& images, 
 
 /// render_run_plots + write_images.
 std::vector<std::string> write_run_plots(const RunPlotData& data, const std::string& dir, int width_px = 1000,
-                                         int height_px = 700);
+                                         int height_px = 700, unsigned formats = kPng);
 std::vector<std::string> write_trajectory_plots(const TrajectoryPlotData& data, const std::string& dir,
-                                                int width_px = 1000, int height_px = 700);
+                                                int width_px = 1000, int height_px = 700,
+                                                unsigned formats = kPng);
 
 }  // namespace ts::ui
