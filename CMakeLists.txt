@@ -21,6 +21,7 @@ add_subdirectory(core)      # plain C++: no Qt, no clock
 add_subdirectory(link)
 add_subdirectory(firmware)  # HAL, robot and bridge applications, host backend
 add_subdirectory(formats)   # file formats (Qt Core): trajectory JSON, robot profile, CSV
+add_subdirectory(logs)      # run logs (Qt Core): MCAP writer and reader
 add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot)
 add_subdirectory(app)       # the trackstation executable
 

@@ -7,6 +7,7 @@ add_executable(trackstation
   src/run_command.cpp
 )
 target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui ts::link_station Qt6::Widgets)
+target_link_libraries(trackstation PRIVATE ts::logs)  # --log: run logs (MCAP)
 target_compile_definitions(trackstation PRIVATE TS_VERSION="${PROJECT_VERSION}")
 ts_set_warnings(trackstation)
 add_subdirectory(robot_sim)  # trackstation-robot-sim: the firmware on the host backend behind a pty

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include <QDir>
+#include <QFile>
 #include <QFileInfo>
 #include <QTextStream>
 
@@ -20,6 +21,7 @@
 #include "trackstation/core/runner.hpp"
 #include "trackstation/formats/profile_file.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/logs/run_log.hpp"
 #include "trackstation/ui/report.hpp"
 #include "trackstation/ui/run_plots.hpp"
 
@@ -37,6 +39,7 @@ struct SimulateSettings {
   QString profile_path;
   std::uint64_t seed{1};
   QString csv_path, metrics_path, plots_dir;
+  QString log_path;  // --log: the run log (MCAP, docs/log-format.md); never overwritten
   bool quiet{false};
 };
 
@@ -83,6 +86,12 @@ SimulateSettings parse_settings(const QStringList& arguments) {
   if (parser.isSet("plots")) {
     s.plots_dir = parser.value("plots");
     check_output_dir("plots", s.plots_dir);
+  }
+  if (parser.isSet("log")) {
+    s.log_path = parser.value("log");
+    check_output_file("log", s.log_path);
+    if (QFileInfo::exists(s.log_path))
+      throw CliError("--log: " + s.log_path.toStdString() + ": exists; a log is never overwritten");
   }
   s.quiet = parser.isSet("quiet");
   return s;
@@ -174,6 +183,31 @@ std::string summary(const SimulateSettings& s, const std::string& name, const co
   return text;
 }
 
+/// The run log's header: everything needed to repeat the run.
+logs::LogHeader log_header(const SimulateSettings& s, const std::string& name,
+                           const core::Trajectory& trajectory, const core::RobotProfile& profile,
+                           const core::Pose& initial) {
+  logs::LogHeader h;
+  h.source = "simulate";
+  h.app_version = TS_VERSION;
+  h.time_base = "simulated";
+  h.transport = plant_label(s);
+  h.profile_json = formats::profile_to_json(profile);
+  logs::set_gains(h, s.gains);
+  h.trajectory_name = name;
+  h.trajectory_file = s.trajectory_path.toStdString();
+  QFile file(s.trajectory_path);
+  if (file.open(QIODevice::ReadOnly)) h.trajectory_text = file.readAll().toStdString();
+  h.sample_time_s = trajectory.sample_time_s;
+  h.trajectory = logs::trajectory_points(trajectory);
+  h.trajectory_hash = logs::trajectory_hash_text(trajectory);
+  h.seed = s.seed;
+  h.initial_x_m = initial.x_m;
+  h.initial_y_m = initial.y_m;
+  h.initial_theta_rad = initial.theta_rad;
+  return h;
+}
+
 }  // namespace
 
 void add_simulate_options(QCommandLineParser& parser) {
@@ -200,6 +234,8 @@ void add_simulate_options(QCommandLineParser& parser) {
       {"metrics", "Write run and per-segment metrics to this JSON file.", "OUT.json"},
       {"plots", "Write xy.png, velocities.png and errors.png into this directory (created if missing).",
        "DIR"},
+      {"log", "Write the run log (MCAP, docs/log-format.md) to this new file (never overwritten).",
+       "FILE.mcap"},
       {"quiet", "No summary on stdout."},
   });
 }
@@ -257,6 +293,8 @@ int run_simulate(const QStringList& arguments) {
     if (!s.csv_path.isEmpty()) write_file_atomically(s.csv_path, csv);
     if (!s.metrics_path.isEmpty()) write_file_atomically(s.metrics_path, json);
     if (!images.empty()) ui::write_images(images, s.plots_dir.toStdString());
+    if (!s.log_path.isEmpty())
+      logs::write_simulation_log(s.log_path, log_header(s, name, trajectory, profile, initial), result);
   } catch (const std::runtime_error& e) {
     throw CliError(e.what());
   }

@@ -1,0 +1,13 @@
+# ts_logs: the run log (MCAP, JSON messages with JSON Schemas; docs/log-format.md). Qt Core only
+# (no Widgets); ts_core for the run's types, link protocol for the trajectory hash.
+add_library(ts_logs STATIC
+  src/mcap_format.cpp
+  src/log_json.cpp
+  src/log_writer.cpp
+  src/log_reader.cpp
+  src/run_log.cpp
+)
+add_library(ts::logs ALIAS ts_logs)
+target_include_directories(ts_logs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ts_logs PUBLIC ts::core Qt6::Core PRIVATE ts::formats ts::link_protocol)
+ts_set_warnings(ts_logs)

@@ -1,0 +1,136 @@
+// trackstation simulate --log and run --log (docs/log-format.md), on the real executable.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QProcess>
+#include <QTemporaryDir>
+
+#include "trackstation/logs/log_reader.hpp"
+
+namespace {
+
+using ts::logs::read_log;
+
+struct Result {
+  int exit_code{-1};
+  QString out, err;
+};
+
+Result run(const QStringList& args) {
+  QProcess p;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert("QT_QPA_PLATFORM", "offscreen");
+  p.setProcessEnvironment(env);
+  p.start(QStringLiteral(TS_TRACKSTATION_EXE), args);
+  if (!p.waitForFinished(300000)) {
+    p.kill();
+    p.waitForFinished();
+    return {};
+  }
+  Result r;
+  r.exit_code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromUtf8(p.readAllStandardOutput());
+  r.err = QString::fromUtf8(p.readAllStandardError());
+  return r;
+}
+
+QString paper_square() {
+  return QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json");
+}
+
+/// The CSV as rows of column -> text.
+std::vector<std::map<std::string, std::string>> read_csv(const QString& path) {
+  QFile f(path);
+  EXPECT_TRUE(f.open(QIODevice::ReadOnly));
+  const QList<QByteArray> lines = f.readAll().split('\n');
+  const QList<QByteArray> names = lines.front().split(',');
+  std::vector<std::map<std::string, std::string>> rows;
+  for (qsizetype i = 1; i < lines.size(); ++i) {
+    if (lines[i].isEmpty()) continue;
+    const QList<QByteArray> cells = lines[i].split(',');
+    EXPECT_EQ(cells.size(), names.size());
+    std::map<std::string, std::string> row;
+    for (qsizetype c = 0; c < names.size() && c < cells.size(); ++c)
+      row[names[c].toStdString()] = cells[c].toStdString();
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+void expect_one_line_exit_2(const Result& r, const std::string& needle) {
+  EXPECT_EQ(r.exit_code, 2) << r.err.toStdString();
+  EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
+  EXPECT_TRUE(r.err.contains(QString::fromStdString(needle))) << r.err.toStdString();
+}
+
+TEST(SimulateLog, ReadsBackEqualToTheCsvInEveryColumn) {
+  QTemporaryDir dir;
+  const QString log = dir.filePath("square.mcap");
+  const QString csv = dir.filePath("square.csv");
+  const Result r = run(
+      {"simulate", paper_square(), "--plant", "robot", "--seed", "3", "--log", log, "--csv", csv, "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  const auto rows = read_csv(csv);
+  const ts::logs::LogContents c = read_log(log);
+  EXPECT_TRUE(c.complete);
+  EXPECT_TRUE(c.data_crc_ok);
+  EXPECT_TRUE(c.warnings.empty());
+  ASSERT_EQ(rows.size(), 801U);
+  ASSERT_EQ(c.telemetry.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const ts::logs::TelemetryRecord& t = c.telemetry[i];
+    for (const ts::logs::TelemetryField& f : ts::logs::kTelemetryFields) {
+      ASSERT_TRUE(rows[i].contains(f.name)) << f.name;
+      const double want = std::strtod(rows[i].at(f.name).c_str(), nullptr);
+      ASSERT_EQ(t.*f.member, want) << "row " << i << " column " << f.name;
+    }
+    ASSERT_TRUE(t.saturated);
+    EXPECT_EQ(*t.saturated, rows[i].at("saturated") == "1") << i;
+    EXPECT_EQ(t.log_time_ns, static_cast<std::uint64_t>(std::llround(t.t * 1e9))) << i;
+  }
+  ASSERT_TRUE(c.header);
+  EXPECT_EQ(c.header->source, "simulate");
+  EXPECT_EQ(c.header->time_base, "simulated");
+  EXPECT_EQ(c.header->seed, 3U);
+  EXPECT_EQ(c.header->trajectory_name, "paper_square");
+  EXPECT_EQ(c.header->trajectory.size(), 801U);
+  EXPECT_EQ(c.header->sample_time_s, 0.1);
+  EXPECT_EQ(c.header->trajectory_hash.size(), 10U);
+  EXPECT_NE(c.header->trajectory_text.find("\"format\""), std::string::npos);
+  EXPECT_NE(c.header->profile_json.find("trackstation.robot_profile"), std::string::npos);
+  ASSERT_EQ(c.events.size(), 2U);
+  EXPECT_EQ(c.events.front().kind, "start");
+  EXPECT_EQ(c.events.back().kind, "finished");
+}
+
+TEST(SimulateLog, AnExistingPathIsRefusedAndKept) {
+  QTemporaryDir dir;
+  const QString log = dir.filePath("old.mcap");
+  {
+    QFile f(log);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write("previous run");
+  }
+  const Result r = run({"simulate", paper_square(), "--log", log, "--quiet"});
+  expect_one_line_exit_2(r, "trackstation simulate: --log: " + log.toStdString() + ": exists");
+  QFile f(log);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+  EXPECT_EQ(f.readAll(), QByteArray("previous run"));
+}
+
+TEST(SimulateLog, AnUncreatablePathIsABadOption) {
+  QTemporaryDir dir;
+  const QString log = dir.filePath("missing/dir/run.mcap");
+  const Result r = run({"simulate", paper_square(), "--log", log, "--csv", dir.filePath("x.csv"), "--quiet"});
+  expect_one_line_exit_2(r, "trackstation simulate: --log");
+  EXPECT_FALSE(QFileInfo::exists(dir.filePath("x.csv")));
+}
+
+}  // namespace
