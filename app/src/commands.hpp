@@ -8,6 +8,15 @@
 #include <QCommandLineParser>
 #include <QStringList>
 
+#ifdef TS_HAVE_LOGS
+#include <string>
+#include <vector>
+
+#include "trackstation/core/robot_profile.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/logs/log_reader.hpp"
+#endif
+
 namespace ts::app {
 
 /// `trackstation simulate TRAJECTORY [options]`: a closed-loop run on a simulated plant.
@@ -21,5 +30,28 @@ int run_run(const QStringList& arguments);
 void add_simulate_options(QCommandLineParser& parser);
 void add_check_options(QCommandLineParser& parser);
 void add_run_options(QCommandLineParser& parser);
+
+#ifdef TS_HAVE_LOGS
+/// `trackstation report LOG --out DIR [--fail-if METRIC>VALUE]...`: plots, metrics.json, report.html.
+int run_report(const QStringList& arguments);
+/// `trackstation export LOG --csv OUT`: the telemetry with the simulate CSV columns.
+int run_export(const QStringList& arguments);
+void add_report_options(QCommandLineParser& parser);
+void add_export_options(QCommandLineParser& parser);
+
+/// A run log read for report and export: the run as core's types.
+struct LoadedLog {
+  logs::LogContents contents;
+  core::RobotProfile profile;  // the header's profile (the built-in paper robot if it has none)
+  double sample_time_s{0.1};
+  core::RunResult result;                    // absent ground truth = the pose (plots, metrics)
+  std::vector<core::RunSample> raw_samples;  // as recorded: NaN where the log has no value (export)
+  std::string trajectory_title;
+  std::vector<std::string> warnings;  // ours (the log's own are in contents.warnings)
+};
+/// Reads LOG; throws CliError (exit 2) for a missing, unreadable or non-MCAP file, or a log
+/// without header or telemetry. Segments come from the header's trajectory.
+LoadedLog load_log(const QString& path);
+#endif
 
 }  // namespace ts::app

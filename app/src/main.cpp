@@ -36,6 +36,12 @@ const Command kCommands[] = {
      &ts::app::add_check_options},
     {"run", "run a trajectory on the robot (serial port or --simulated): upload, start, telemetry",
      &ts::app::run_run, &ts::app::add_run_options},
+#ifdef TS_HAVE_LOGS
+    {"report", "a run log replayed into plots (PNG, SVG), metrics.json and report.html; --fail-if gates",
+     &ts::app::run_report, &ts::app::add_report_options},
+    {"export", "a run log's telemetry as CSV with the simulate columns", &ts::app::run_export,
+     &ts::app::add_export_options},
+#endif
 };
 
 const Command* find_command(const QString& name) {
@@ -60,7 +66,8 @@ QString general_help() {
       "  -h, --help     Displays help.\n"
       "  -v, --version  Displays version information.\n\n"
       "Exit codes: 0 success; 1 check found the trajectory infeasible; 2 bad option, input or output;\n"
-      "4 run failed (device, handshake, parameters, upload, link, robot).\n"
+      "3 report: a --fail-if threshold was crossed; 4 run failed (device, handshake, parameters, upload,\n"
+      "link, robot).\n"
       "Headless commands use the offscreen Qt platform unless QT_QPA_PLATFORM is set.\n");
   return text;
 }

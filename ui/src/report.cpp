@@ -126,7 +126,7 @@ std::string metrics_json(const core::RunMetrics& metrics,
 
 // ---------------------------------------------------------------------------------------------
 
-std::string run_csv(std::span<const core::RunSample> samples) {
+std::string run_csv(std::span<const core::RunSample> samples, bool nan_as_empty) {
   std::string out = kRunCsvHeader;
   out += '\n';
   out.reserve(samples.size() * 27 * 24);
@@ -158,7 +158,7 @@ std::string run_csv(std::span<const core::RunSample> samples) {
                           s.control.gains.k2,
                           s.control.gains.k3};
     for (double v : row) {
-      out += g17(v);
+      if (!(nan_as_empty && std::isnan(v))) out += g17(v);
       out += ',';
     }
     out += s.saturated ? '1' : '0';
@@ -287,7 +287,7 @@ constexpr const char* kCss = R"css(
 :root { --ink: #1d232a; --muted: #5d6873; --line: #d9dee3; --band: #f4f6f8; --accent: #0072b2; --bad: #b8321e; --good: #1f7a4d; }
 * { box-sizing: border-box; }
 body { margin: 0; font: 14px/1.45 "DejaVu Sans", "Segoe UI", Helvetica, Arial, sans-serif; color: var(--ink); background: #eef1f4; }
-main { max-width: 1080px; margin: 0 auto; padding: 24px 20px 48px; }
+main { max-width: 1180px; margin: 0 auto; padding: 24px 20px 48px; }
 header.page { background: #fff; border-top: 4px solid var(--accent); padding: 18px 24px; border-radius: 6px; margin-bottom: 18px; box-shadow: 0 1px 2px rgba(0,0,0,.06); }
 header.page h1 { margin: 0 0 2px; font-size: 22px; }
 header.page p { margin: 0; color: var(--muted); }
@@ -299,7 +299,13 @@ th { font-weight: 600; color: var(--muted); font-size: 12px; }
 tbody tr:nth-child(even) { background: var(--band); }
 table.kv th { width: 28%; font-size: 13px; color: var(--muted); }
 table.kv td { font-family: "DejaVu Sans Mono", Menlo, Consolas, monospace; font-size: 13px; word-break: break-all; }
+table.num { font-size: 12.5px; }
 table.num td.n, table.num th.n { text-align: right; }
+table.num td { white-space: nowrap; }
+table.num th, table.num td { padding: 5px 6px; }
+table.num td.label { white-space: normal; overflow-wrap: anywhere; min-width: 110px; max-width: 170px; }
+table.auto { width: auto; min-width: 50%; }
+table.num th { vertical-align: bottom; }
 tr.run td { font-weight: 600; background: #e8f1f8; }
 .scroll { overflow-x: auto; }
 figure { margin: 0 0 14px; }
@@ -326,8 +332,8 @@ std::string seconds_text(const std::optional<double>& s) {
 
 void metrics_row(std::string& h, const core::SegmentMetrics& m, bool run_row) {
   h += run_row ? "<tr class=\"run\">" : "<tr>";
-  h += "<td>" + html_escape(run_row ? "whole run" : m.label) + "</td>";
-  const std::string cells[] = {human(m.t_start_s) + " \u2013 " + human(m.t_end_s),
+  h += "<td class=\"label\">" + html_escape(run_row ? "whole run" : m.label) + "</td>";
+  const std::string cells[] = {human(m.t_start_s) + "\u2013" + human(m.t_end_s),
                                std::to_string(m.samples),
                                human(m.rms_position_error_m),
                                human(m.max_position_error_m),
@@ -383,7 +389,7 @@ std::string report_html(const ReportData& data, const std::vector<RenderedImage>
 
   // Thresholds.
   if (!data.thresholds.empty()) {
-    h += "<section id=\"thresholds\"><h2>Thresholds (--fail-if)</h2>\n<table class=\"num\"><thead><tr>"
+    h += "<section id=\"thresholds\"><h2>Thresholds (--fail-if)</h2>\n<table class=\"num auto\"><thead><tr>"
          "<th>threshold</th><th class=\"n\">value</th><th>result</th></tr></thead><tbody>\n";
     for (const ThresholdResult& r : data.thresholds) {
       h += "<tr><td>" +
@@ -459,8 +465,9 @@ std::string report_html(const ReportData& data, const std::vector<RenderedImage>
 
 std::vector<RenderedImage> render_report(const ReportData& data, int width_px, int height_px) {
   std::vector<RenderedImage> files = render_run_plots(data.run, width_px, height_px, kPngAndSvg);
-  for (auto& image :
-       render_link_plots(data.link, width_px, std::max(height_px, width_px * 4 / 5), kPngAndSvg))
+  LinkPlotData link = data.link;
+  if (link.trajectory_name.empty()) link.trajectory_name = data.run.trajectory_name;
+  for (auto& image : render_link_plots(link, width_px, std::max(height_px, width_px * 4 / 5), kPngAndSvg))
     files.push_back(std::move(image));
   files.push_back({"metrics.json", QByteArray::fromStdString(metrics_json(data.metrics, data.header))});
   const std::string html = report_html(data, files);

@@ -38,7 +38,8 @@ QVector<double> to_qvector(const std::vector<double>& v) {
 }
 
 QString title_text(const char* what, const std::string& name, const std::string& settings) {
-  QString s = QString::fromUtf8(what) + QString::fromUtf8(" \u2014 ") + QString::fromStdString(name);
+  QString s = QString::fromUtf8(what);
+  if (!name.empty()) s += QString::fromUtf8(" \u2014 ") + QString::fromStdString(name);
   if (!settings.empty()) s += " (" + QString::fromStdString(settings) + ")";
   return s;
 }
@@ -611,8 +612,8 @@ void configure_link_plot(QCustomPlot& plot, const LinkPlotData& data) {
                                   tr);
   const QColor colors[] = {kRobotColor, kCommandColor, kMeasuredColor, kTruthColor};
   std::vector<const std::vector<double>*> columns[4];
+  QCPLegend* legend = inset_legend(plot, rects[0], Qt::AlignTop | Qt::AlignRight);  // one for all rows
   for (std::size_t row = 0; row < 4; ++row) {
-    QCPLegend* legend = inset_legend(plot, rects[row], Qt::AlignTop | Qt::AlignRight);
     for (std::size_t i = 0; i < data.nodes.size(); ++i) {
       const LinkStatSeries& n = data.nodes[i];
       const std::vector<double>* values[4] = {&n.bytes_per_s, &n.frames_per_s, &n.crc_errors,
@@ -623,9 +624,15 @@ void configure_link_plot(QCustomPlot& plot, const LinkPlotData& data) {
       const std::vector<double> keys(n.t_s.begin(), n.t_s.begin() + static_cast<std::ptrdiff_t>(count));
       const std::vector<double> vals(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(count));
       // CRC errors are a running count: a step; rates are per report interval: a line.
-      add_graph(plot, rects[row], keys, vals, QString::fromStdString(n.node), pen(colors[i % 4], 1.8),
-                row == 2 ? QCPGraph::lsStepLeft : QCPGraph::lsLine)
-          ->addToLegend(legend);
+      QCPGraph* graph =
+          add_graph(plot, rects[row], keys, vals, QString::fromStdString(n.node), pen(colors[i % 4], 1.8),
+                    row == 2 ? QCPGraph::lsStepLeft : QCPGraph::lsLine);
+      bool named = false;  // one legend entry per node (same colour in every row)
+      for (int k = 0; k < legend->itemCount(); ++k) {
+        auto* item = qobject_cast<QCPPlottableLegendItem*>(legend->item(k));
+        if (item != nullptr && item->plottable()->name() == graph->name()) named = true;
+      }
+      if (!named) graph->addToLegend(legend);
       columns[row].push_back(&v);
     }
     std::pair<double, double> mm{0.0, 1.0};

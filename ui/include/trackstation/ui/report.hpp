@@ -51,8 +51,9 @@ inline constexpr const char* kRunCsvHeader =
     "x_true,y_true,theta_true,k1,k2,k3,saturated";
 
 /// The header line, then one row per sample; numbers with %.17g (locale independent),
-/// `saturated` 0 or 1.
-std::string run_csv(std::span<const core::RunSample> samples);
+/// `saturated` 0 or 1. With nan_as_empty a NaN (a column the source did not record, e.g. ground
+/// truth in a robot's telemetry) is an empty cell instead of "nan".
+std::string run_csv(std::span<const core::RunSample> samples, bool nan_as_empty = false);
 
 // ---------------------------------------------------------------------------------------------
 // --fail-if thresholds.

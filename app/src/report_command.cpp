@@ -1,0 +1,290 @@
+// trackstation report LOG --out DIR [--fail-if "METRIC>VALUE"]...: a run log (docs/log-format.md)
+// replayed headless into plots (PNG, SVG), metrics.json and report.html (ui::write_report).
+// Also the log -> core::RunResult conversion shared with `export`.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <QFileInfo>
+#include <QTextStream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "trackstation/core/kinematics.hpp"
+#include "trackstation/core/metrics.hpp"
+#include "trackstation/formats/errors.hpp"
+#include "trackstation/formats/profile_file.hpp"
+#include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/logs/log_reader.hpp"
+#include "trackstation/ui/report.hpp"
+
+namespace ts::app {
+
+namespace {
+
+inline constexpr int kExitThresholdCrossed = 3;  // report: a --fail-if threshold was crossed
+
+bool present(double v) {
+  return !std::isnan(v);
+}
+
+double or_else(double v, double fallback) {
+  return present(v) ? v : fallback;
+}
+
+}  // namespace
+
+LoadedLog load_log(const QString& path) {
+  const QFileInfo info(path);
+  if (!info.exists()) throw CliError(path.toStdString() + ": no such file");
+  if (!info.isFile()) throw CliError(path.toStdString() + ": not a regular file");
+  LoadedLog out;
+  try {
+    out.contents = logs::read_log(path);
+  } catch (const logs::LogError& e) {
+    throw CliError(e.what());
+  }
+  const logs::LogContents& c = out.contents;
+  if (!c.header) throw CliError(path.toStdString() + ": the log has no header record");
+  if (c.telemetry.empty()) throw CliError(path.toStdString() + ": the log has no telemetry");
+  const logs::LogHeader& h = *c.header;
+
+  if (!h.profile_json.empty()) {
+    try {
+      out.profile = formats::parse_profile_json(h.profile_json, path.toStdString() + " (header profile)");
+    } catch (const formats::FormatError&) {
+      out.warnings.push_back("the header's robot profile does not parse; using the built-in paper robot");
+    }
+  }
+  out.sample_time_s = h.sample_time_s > 0 ? h.sample_time_s : 0.1;
+  const double wheel_base = out.profile.geometry.wheel_base_m;
+
+  // Samples: the simulate columns; absent ones derived where the others determine them.
+  core::RunResult& r = out.result;
+  r.controller = "linear";
+  r.samples.reserve(c.telemetry.size());
+  for (const logs::TelemetryRecord& t : c.telemetry) {
+    core::RunSample s;
+    s.reference = {t.t, t.x_ref, t.y_ref, t.theta_ref, t.v_ref, t.omega_ref};
+    s.pose = {t.x, t.y, t.theta};
+    s.control.command = {t.v, t.omega};
+    s.control.error = {t.e1, t.e2, t.e3};
+    s.control.gains = {t.k1, t.k2, t.k3};
+    s.wheel_measured = {t.wheel_left_meas, t.wheel_right_meas};
+    s.measured = {t.v_meas, t.omega_meas};
+    if (!present(t.v_meas) && present(t.wheel_left_meas) && present(t.wheel_right_meas))
+      s.measured = core::body_from_wheel_speeds(s.wheel_measured, wheel_base);
+    s.wheel_command = {t.wheel_left_cmd, t.wheel_right_cmd};
+    if (!present(t.wheel_left_cmd) && present(t.v) && present(t.omega))
+      s.wheel_command = core::wheel_speeds_from_body(s.control.command, wheel_base);
+    s.true_pose = {t.x_true, t.y_true, t.theta_true};
+    s.saturated = t.saturated ? *t.saturated : (t.flags ? ((*t.flags >> 1) & 1u) != 0 : false);
+    r.samples.push_back(s);
+  }
+  out.raw_samples = r.samples;  // as recorded (NaN where absent), for export
+  // The plots and metrics want numbers: ground truth falls back to the pose.
+  for (core::RunSample& s : r.samples) {
+    s.true_pose = {or_else(s.true_pose.x_m, s.pose.x_m), or_else(s.true_pose.y_m, s.pose.y_m),
+                   or_else(s.true_pose.theta_rad, s.pose.theta_rad)};
+  }
+
+  // Segments: from the trajectory in the header (JSON), else one span over the run.
+  const double t0 = r.samples.front().reference.t_s, t1 = r.samples.back().reference.t_s;
+  if (!h.trajectory_text.empty() && h.trajectory_text.find('{') != std::string::npos) {
+    try {
+      out.trajectory_title = h.trajectory_name;
+      const auto file =
+          formats::parse_trajectory_json(h.trajectory_text, h.trajectory_file, out.sample_time_s);
+      r.segments = file.trajectory.segments;
+    } catch (const formats::FormatError&) {
+      out.warnings.push_back("the header's trajectory does not parse; one segment over the whole run");
+    }
+  }
+  if (r.segments.empty()) r.segments = {{h.trajectory_name.empty() ? "run" : h.trajectory_name, t0, t1}};
+  return out;
+}
+
+namespace {
+
+struct ReportSettings {
+  QString log_path, out_dir;
+  std::vector<ui::Threshold> thresholds;
+  bool quiet{false};
+};
+
+ReportSettings parse_settings(const QStringList& arguments) {
+  QCommandLineParser parser;
+  add_report_options(parser);
+  parse_or_throw(parser, arguments);
+  ReportSettings s;
+  const QStringList positional = parser.positionalArguments();
+  if (positional.size() != 1)
+    throw CliError("expected one LOG, got " + std::to_string(positional.size()) +
+                   (positional.isEmpty() ? std::string() : " (" + positional.join(' ').toStdString() + ")"));
+  s.log_path = positional.front();
+  if (!parser.isSet("out")) throw CliError("missing --out DIR");
+  s.out_dir = parser.value("out");
+  check_output_dir("out", s.out_dir);
+  for (const QString& text : parser.values("fail-if")) {
+    try {
+      s.thresholds.push_back(ui::parse_threshold(text.toStdString()));
+    } catch (const std::invalid_argument& e) {
+      throw CliError(std::string("--fail-if: ") + e.what());
+    }
+  }
+  s.quiet = parser.isSet("quiet");
+  return s;
+}
+
+std::string gains_text(const logs::LogHeader& h) {
+  std::string text = h.gain_mode.empty() ? std::string("?") : h.gain_mode;
+  for (const auto& [name, value] : h.gains) text += " " + name + "=" + format_shortest(value);
+  return text;
+}
+
+/// Link statistics records -> one series per node. A value's name says its node ("robot..." or
+/// "bridge...", else "link") and its quantity: bytes and a rate (per_s), frames and a rate, crc,
+/// loss; other values are not plotted.
+ui::LinkPlotData link_data(const std::vector<logs::LinkStatsRecord>& records) {
+  ui::LinkPlotData d;
+  auto series = [&](const std::string& node) -> ui::LinkStatSeries& {
+    for (auto& s : d.nodes) {
+      if (s.node == node) return s;
+    }
+    d.nodes.push_back({node, {}, {}, {}, {}, {}});
+    return d.nodes.back();
+  };
+  for (const logs::LinkStatsRecord& r : records) {
+    const double t = static_cast<double>(r.log_time_ns) * 1e-9;
+    std::vector<std::string> touched;
+    for (const auto& [name, value] : r.values) {
+      const std::string node =
+          name.starts_with("robot") ? "robot" : (name.starts_with("bridge") ? "bridge" : "link");
+      const bool rate = name.find("per_s") != std::string::npos || name.find("_ps") != std::string::npos;
+      ui::LinkStatSeries& s = series(node);
+      std::vector<double>* column = nullptr;
+      if (name.find("bytes") != std::string::npos && rate)
+        column = &s.bytes_per_s;
+      else if (name.find("frames") != std::string::npos && rate)
+        column = &s.frames_per_s;
+      else if (name.find("crc") != std::string::npos)
+        column = &s.crc_errors;
+      else if (name.find("loss") != std::string::npos)
+        column = &s.loss_percent;
+      if (column == nullptr) continue;
+      if (s.t_s.empty() || s.t_s.back() != t) {
+        s.t_s.push_back(t);
+        // Keep the columns aligned with t_s.
+        for (auto* c : {&s.bytes_per_s, &s.frames_per_s, &s.crc_errors, &s.loss_percent})
+          c->resize(s.t_s.size() - 1, std::nan(""));
+      }
+      column->resize(s.t_s.size() - 1, std::nan(""));
+      column->push_back(value);
+    }
+  }
+  for (auto& s : d.nodes) {
+    for (auto* c : {&s.bytes_per_s, &s.frames_per_s, &s.crc_errors, &s.loss_percent}) {
+      const bool any = std::any_of(c->begin(), c->end(), [](double v) { return !std::isnan(v); });
+      if (!any)
+        c->clear();
+      else
+        c->resize(s.t_s.size(), std::nan(""));
+    }
+  }
+  std::erase_if(d.nodes, [](const ui::LinkStatSeries& s) { return s.t_s.empty(); });
+  return d;
+}
+
+}  // namespace
+
+void add_report_options(QCommandLineParser& parser) {
+  parser.setApplicationDescription(
+      "Replays a run log headless into plots (PNG and SVG), metrics.json and a self-contained report.html.");
+  parser.addPositionalArgument("LOG", "Run log (MCAP) written by simulate --log or run --log.");
+  parser.addHelpOption();
+  parser.addOptions({
+      {"out", "Directory for the report's files (created if missing).", "DIR"},
+      {"fail-if",
+       "Exit 3 when the run-level METRIC (a key of metrics.json's \"run\") crosses VALUE; operators > >= < "
+       "<=. "
+       "Repeatable.",
+       "METRIC>VALUE"},
+      {"quiet", "No summary on stdout."},
+  });
+}
+
+int run_report(const QStringList& arguments) {
+  const ReportSettings s = parse_settings(arguments);
+  LoadedLog log = load_log(s.log_path);
+  const logs::LogHeader& h = *log.contents.header;
+  const core::MetricsOptions metrics_options;
+  const core::RunMetrics metrics =
+      core::compute_metrics(log.result, log.sample_time_s, log.profile.limits, metrics_options);
+
+  ui::ReportData d;
+  d.title = h.trajectory_name.empty() ? file_stem(s.log_path).toStdString() : h.trajectory_name;
+  auto row = [&](const char* key, const std::string& value) { d.header.emplace_back(key, value); };
+  row("log", QFileInfo(s.log_path).fileName().toStdString());
+  row("source", h.source);
+  row("app_version", h.app_version);
+  row("firmware_version", h.firmware_version.empty() ? std::string("-") : h.firmware_version);
+  row("transport", h.transport);
+  row("profile", log.profile.name);
+  row("gains", gains_text(h));
+  row("trajectory", h.trajectory_name);
+  row("trajectory_file", h.trajectory_file);
+  row("trajectory_hash", h.trajectory_hash);
+  row("sample_time_s", format_shortest(h.sample_time_s));
+  row("seed", h.seed ? std::to_string(*h.seed) : std::string("-"));
+  row("initial_pose", format_shortest(h.initial_x_m) + ", " + format_shortest(h.initial_y_m) + ", " +
+                          format_shortest(h.initial_theta_rad));
+  row("time_base", h.time_base);
+  row("settle_band_position_m", format_shortest(metrics_options.settle_band_position_m));
+  row("settle_band_heading_rad", format_shortest(metrics_options.settle_band_heading_rad));
+  const std::string label = (h.transport.empty() ? h.source : h.transport) + ", " +
+                            (h.gain_mode.empty() ? std::string("?") : h.gain_mode) + " gains";
+  d.run = ui::make_run_plot_data(log.result, d.title, label);
+  d.metrics = metrics;
+  for (const logs::EventRecord& e : log.contents.events)
+    d.events.push_back({static_cast<double>(e.log_time_ns) * 1e-9, e.kind, e.text});
+  std::vector<std::string> warnings = log.warnings;
+  for (const std::string& w : log.contents.warnings) warnings.push_back(w);
+  for (const std::string& w : warnings) d.events.push_back({d.run.t_s.back(), "log_warning", w});
+  d.link = link_data(log.contents.link_stats);
+  d.thresholds = ui::evaluate_thresholds(s.thresholds, metrics.run);
+
+  std::vector<std::string> written;
+  try {
+    written = ui::write_report(d, s.out_dir.toStdString());
+  } catch (const std::runtime_error& e) {
+    throw CliError(e.what());
+  }
+
+  if (!s.quiet) {
+    QTextStream out(stdout);
+    for (const std::string& w : warnings)
+      QTextStream(stderr) << "trackstation report: warning: " << w.c_str() << "\n";
+    out << QString::fromStdString(d.title + ": " + std::to_string(metrics.run.samples) +
+                                  " samples, position error RMS " +
+                                  format_human(metrics.run.rms_position_error_m) + " m, max " +
+                                  format_human(metrics.run.max_position_error_m) + " m; " +
+                                  std::to_string(written.size()) + " files in " + s.out_dir.toStdString())
+        << "\n";
+  }
+  std::string crossed;
+  for (const ui::ThresholdResult& r : d.thresholds) {
+    if (!r.crossed) continue;
+    crossed += (crossed.empty() ? "" : ", ") + r.threshold.text + " (" + format_human(r.actual) + ")";
+  }
+  if (!crossed.empty()) {
+    QTextStream(stderr) << "trackstation report: threshold crossed: " << QString::fromStdString(crossed)
+                        << "\n";
+    return kExitThresholdCrossed;
+  }
+  return kExitOk;
+}
+
+}  // namespace ts::app
