@@ -7,7 +7,7 @@ add_executable(trackstation
   src/run_command.cpp
 )
 target_link_libraries(trackstation PRIVATE ts::core ts::formats ts_ui ts::link_station Qt6::Widgets)
-target_link_libraries(trackstation PRIVATE ts::logs)  # --log: run logs (MCAP)
+target_link_libraries(trackstation PRIVATE ts::logs ts::logs_station)  # --log: run logs (MCAP)
 target_compile_definitions(trackstation PRIVATE TS_VERSION="${PROJECT_VERSION}")
 ts_set_warnings(trackstation)
 # report and export read run logs: built when the log library is there.

@@ -15,6 +15,7 @@
 #include <QCoreApplication>
 #include <QElapsedTimer>
 #include <QEventLoop>
+#include <QFile>
 #include <QFileInfo>
 #include <QTextStream>
 #include <QTimer>
@@ -27,6 +28,8 @@
 #include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/link/station/serial_transport.hpp"
 #include "trackstation/link/station/session.hpp"
+#include "trackstation/logs/run_log.hpp"
+#include "trackstation/logs/session_logger.hpp"
 #ifdef TS_HAVE_FW_HOST
 #include "trackstation/link/station/in_process_transport.hpp"
 #endif
@@ -47,6 +50,7 @@ struct RunSettings {
   core::GainMode gains{core::FixedGains{}};
   qint32 baud{115200};
   QString csv_path;
+  QString log_path;  // --log: the run log (MCAP, docs/log-format.md); never overwritten
   std::optional<double> timeout_s;
   std::optional<core::Pose> initial;
   double heartbeat_hz{5};
@@ -100,6 +104,12 @@ RunSettings parse_settings(const QStringList& arguments) {
   if (parser.isSet("csv")) {
     s.csv_path = parser.value("csv");
     check_output_file("csv", s.csv_path);
+  }
+  if (parser.isSet("log")) {
+    s.log_path = parser.value("log");
+    check_output_file("log", s.log_path);
+    if (QFileInfo::exists(s.log_path))
+      throw CliError("--log: " + s.log_path.toStdString() + ": exists; a log is never overwritten");
   }
   if (parser.isSet("timeout")) s.timeout_s = parse_positive("timeout", parser.value("timeout"));
   if (parser.isSet("initial")) s.initial = parse_pose("initial", parser.value("initial"));
@@ -219,6 +229,31 @@ std::string link_summary(const station::SessionStats& st) {
   return text;
 }
 
+/// The run log's header (the firmware version is added when the robot says Hello).
+logs::LogHeader run_log_header(const RunSettings& s, const core::Trajectory& trajectory,
+                               const core::RobotProfile& profile, const core::Pose& initial,
+                               const QString& transport) {
+  logs::LogHeader h;
+  h.source = "run";
+  h.app_version = TS_VERSION;
+  h.time_base = "wall_clock_since_start";
+  h.transport = transport.toStdString();
+  h.profile_json = formats::profile_to_json(profile);
+  logs::set_gains(h, s.gains);
+  h.trajectory_name = file_stem(s.trajectory_path).toStdString();
+  h.trajectory_file = s.trajectory_path.toStdString();
+  QFile file(s.trajectory_path);
+  if (file.open(QIODevice::ReadOnly)) h.trajectory_text = file.readAll().toStdString();
+  h.sample_time_s = trajectory.sample_time_s;
+  h.trajectory = logs::trajectory_points(trajectory);
+  h.trajectory_hash = logs::trajectory_hash_text(trajectory);
+  if (s.simulated) h.seed = s.seed;
+  h.initial_x_m = initial.x_m;
+  h.initial_y_m = initial.y_m;
+  h.initial_theta_rad = initial.theta_rad;
+  return h;
+}
+
 }  // namespace
 
 void add_run_options(QCommandLineParser& parser) {
@@ -251,6 +286,8 @@ void add_run_options(QCommandLineParser& parser) {
       {"seed", "--simulated only: seed of the plant noise and radio faults. Default 1.", "N", "1"},
       {"robot-id", "Robot N at address 0x10 + N. Default 0.", "N", "0"},
       {"reconnect-timeout", "Give up when the link is lost for this many seconds. Default 10.", "S", "10"},
+      {"log", "Write the run log (MCAP, docs/log-format.md) to this new file (never overwritten).",
+       "FILE.mcap"},
       {"quiet", "No progress or summary on stdout."},
   });
 }
@@ -321,6 +358,23 @@ int run_run(const QStringList& arguments) {
   session_config.heartbeat_hz = s.heartbeat_hz;
   station::Session session(*transport, session_config);
   station::RunProcedure procedure(session, plan);
+  // --log: fed by the session's signals; times are wall clock since here.
+  QElapsedTimer log_clock;
+  log_clock.start();
+  std::unique_ptr<logs::LogWriter> log_writer;
+  std::unique_ptr<logs::SessionLogger> logger;
+  if (!s.log_path.isEmpty()) {
+    try {
+      log_writer = std::make_unique<logs::LogWriter>(
+          s.log_path, [&log_clock] { return static_cast<std::uint64_t>(log_clock.elapsed()); });
+    } catch (const logs::LogError& e) {
+      throw CliError(e.what());
+    }
+    logger = std::make_unique<logs::SessionLogger>(
+        *log_writer, session, procedure,
+        run_log_header(s, trajectory, profile, initial, transport->description().text()), ts_ms,
+        [&log_clock] { return static_cast<std::uint64_t>(log_clock.nsecsElapsed()); });
+  }
 
   QTextStream out(stdout);
   QElapsedTimer wall;
@@ -379,6 +433,14 @@ int run_run(const QStringList& arguments) {
     drain.exec();
   }
   session.stop_session();
+  if (logger) {
+    try {
+      logger->finish();
+    } catch (const logs::LogError& e) {
+      QTextStream(stderr) << "trackstation run: " << e.what() << "\n";
+      return kExitRunFailed;
+    }
+  }
 
   // Outputs.
   const std::size_t expected = trajectory.samples.size();

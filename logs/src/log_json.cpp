@@ -185,20 +185,20 @@ std::string encode(const RawFrameRecord& r) {
   const QByteArray bytes(reinterpret_cast<const char*>(r.bytes.data()),
                          static_cast<qsizetype>(r.bytes.size()));
   Obj o;
-  o.num("t_s", static_cast<double>(r.log_time_ns) * 1e-9).str("direction", r.direction);
+  o.num("t_s", static_cast<double>(r.log_time_ns) / 1e9).str("direction", r.direction);
   o.str("data", bytes.toBase64().toStdString()).uint("size", r.bytes.size());
   return o.done();
 }
 
 std::string encode(const EventRecord& r) {
   Obj o;
-  o.num("t_s", static_cast<double>(r.log_time_ns) * 1e-9).str("kind", r.kind).str("text", r.text);
+  o.num("t_s", static_cast<double>(r.log_time_ns) / 1e9).str("kind", r.kind).str("text", r.text);
   return o.done();
 }
 
 std::string encode(const LinkStatsRecord& r) {
   Obj o;
-  o.num("t_s", static_cast<double>(r.log_time_ns) * 1e-9);
+  o.num("t_s", static_cast<double>(r.log_time_ns) / 1e9);
   for (const auto& [k, v] : r.values) o.num(k, v);
   return o.done();
 }

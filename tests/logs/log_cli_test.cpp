@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <string>
@@ -131,6 +133,72 @@ TEST(SimulateLog, AnUncreatablePathIsABadOption) {
   const Result r = run({"simulate", paper_square(), "--log", log, "--csv", dir.filePath("x.csv"), "--quiet"});
   expect_one_line_exit_2(r, "trackstation simulate: --log");
   EXPECT_FALSE(QFileInfo::exists(dir.filePath("x.csv")));
+}
+
+TEST(RunLog, SimulatedRunLogsHeaderTelemetryRawFramesEventsAndStats) {
+  QTemporaryDir dir;
+  const QString log = dir.filePath("run.mcap");
+  const QString csv = dir.filePath("run.csv");
+  const Result r = run({"run", "--simulated", "--trajectory", paper_square(), "--seed", "2", "--log", log,
+                        "--csv", csv, "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  const ts::logs::LogContents c = read_log(log);
+  EXPECT_TRUE(c.complete);
+  EXPECT_TRUE(c.warnings.empty());
+  ASSERT_TRUE(c.header);
+  EXPECT_EQ(c.header->source, "run");
+  EXPECT_EQ(c.header->time_base, "wall_clock_since_start");
+  EXPECT_EQ(c.header->firmware_version, "0.1.0");
+  EXPECT_EQ(c.header->seed, 2U);
+  EXPECT_EQ(c.header->trajectory.size(), 801U);
+
+  // Telemetry: the run CSV's columns (theta there is unwrapped; the log keeps the robot's [-pi, pi]).
+  const auto rows = read_csv(csv);
+  ASSERT_EQ(c.telemetry.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const ts::logs::TelemetryRecord& t = c.telemetry[i];
+    for (const ts::logs::TelemetryField& f : ts::logs::kTelemetryFields) {
+      if (!rows[i].contains(f.name)) {
+        EXPECT_TRUE(std::isnan(t.*f.member)) << f.name;
+        continue;
+      }
+      const double want = std::strtod(rows[i].at(f.name).c_str(), nullptr);
+      if (std::string(f.name) == "theta") {
+        EXPECT_NEAR(std::remainder(t.theta - want, 2 * M_PI), 0.0, 1e-9) << i;
+      } else {
+        ASSERT_EQ(t.*f.member, want) << "row " << i << " column " << f.name;
+      }
+    }
+    ASSERT_TRUE(t.flags);
+    EXPECT_EQ(std::to_string(*t.flags), rows[i].at("flags")) << i;
+  }
+  // Every frame the station received, delimiter included; their bytes add up to the link's count.
+  ASSERT_FALSE(c.raw_frames.empty());
+  std::uint64_t bytes = 0;
+  for (const auto& f : c.raw_frames) {
+    EXPECT_EQ(f.direction, "rx");
+    ASSERT_FALSE(f.bytes.empty());
+    EXPECT_EQ(f.bytes.back(), 0);
+    bytes += f.bytes.size();
+  }
+  ASSERT_FALSE(c.link_stats.empty());
+  std::map<std::string, double> last(c.link_stats.back().values.begin(), c.link_stats.back().values.end());
+  EXPECT_EQ(static_cast<double>(bytes), last.at("rx_bytes"));
+  std::vector<std::string> kinds;
+  for (const auto& e : c.events) kinds.push_back(e.kind);
+  for (const char* kind : {"connect", "upload", "verified", "start", "finished"})
+    EXPECT_NE(std::find(kinds.begin(), kinds.end(), kind), kinds.end()) << kind;
+}
+
+TEST(RunLog, AnExistingPathIsRefusedBeforeAnythingRuns) {
+  QTemporaryDir dir;
+  const QString log = dir.filePath("old.mcap");
+  {
+    QFile f(log);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+  }
+  const Result r = run({"run", "--simulated", "--trajectory", paper_square(), "--log", log, "--quiet"});
+  expect_one_line_exit_2(r, "trackstation run: --log: " + log.toStdString() + ": exists");
 }
 
 }  // namespace

@@ -33,3 +33,8 @@ rm -f "$work/simulate.mcap" "$work/run.mcap"
 node "$here/validate_mcap.mjs" "$node_dir" "$work/simulate.mcap" \
   /trackstation/header=1 /trackstation/telemetry=801 /trackstation/events=2
 
+
+"$exe" run --simulated --trajectory "$resources/trajectories/paper_square.json" --log "$work/run.mcap" --quiet
+node "$here/validate_mcap.mjs" "$node_dir" "$work/run.mcap" \
+  /trackstation/header=1 /trackstation/telemetry'>='790 /trackstation/link/raw'>='1000 \
+  /trackstation/events'>='4 /trackstation/link/stats'>='1
