@@ -103,6 +103,9 @@ LoadedLog load_log(const QString& path) {
       out.warnings.push_back("the header's trajectory does not parse; one segment over the whole run");
     }
   }
+  // A cut-off log: only the segments its telemetry reaches, the last one ending with it.
+  std::erase_if(r.segments, [&](const core::SegmentSpan& span) { return span.t_start_s > t1 + 1e-9; });
+  for (core::SegmentSpan& span : r.segments) span.t_end_s = std::min(span.t_end_s, t1);
   if (r.segments.empty()) r.segments = {{h.trajectory_name.empty() ? "run" : h.trajectory_name, t0, t1}};
   return out;
 }
