@@ -681,6 +681,7 @@ std::vector<RenderedImage> render_plot(const std::string& stem,
     generator.setOutputDevice(&buffer);
     generator.setSize(QSize(w, h));
     generator.setViewBox(QRect(0, 0, w, h));
+    generator.setResolution(96);  // width/height in mm that browsers show at w x h CSS pixels
     generator.setTitle(QString::fromStdString(stem));
     generator.setDescription(QStringLiteral("TrackStation plot"));
     QCPPainter painter;
