@@ -148,56 +148,54 @@ std::string gains_text(const logs::LogHeader& h) {
   return text;
 }
 
-/// Link statistics records -> one series per node. A value's name says its node ("robot..." or
-/// "bridge...", else "link") and its quantity: bytes and a rate (per_s), frames and a rate, crc,
-/// loss; other values are not plotted.
+/// Link statistics records (logs::link_stats_record's names, docs/log-format.md) -> the plot's
+/// series: the station's receive side (bytes/s, frames/s, CRC errors), its send side (bytes/s),
+/// and per node the frames/s (the rate of robot_frames, bridge_frames) and the loss % (lost over
+/// received + lost since the start). Missing values are gaps.
 ui::LinkPlotData link_data(const std::vector<logs::LinkStatsRecord>& records) {
-  ui::LinkPlotData d;
-  auto series = [&](const std::string& node) -> ui::LinkStatSeries& {
-    for (auto& s : d.nodes) {
-      if (s.node == node) return s;
+  const double nan = std::nan("");
+  auto get = [&](const logs::LinkStatsRecord& r, std::string_view name) {
+    for (const auto& [key, value] : r.values) {
+      if (key == name) return value;
     }
-    d.nodes.push_back({node, {}, {}, {}, {}, {}});
-    return d.nodes.back();
+    return nan;
   };
+  ui::LinkStatSeries rx{"station received", {}, {}, {}, {}, {}};
+  ui::LinkStatSeries tx{"station sent", {}, {}, {}, {}, {}};
+  ui::LinkStatSeries robot{"robot", {}, {}, {}, {}, {}};
+  ui::LinkStatSeries bridge{"bridge", {}, {}, {}, {}, {}};
+  auto loss = [](double frames, double lost) {
+    return frames + lost > 0 ? 100.0 * lost / (frames + lost)
+                             : (std::isnan(frames + lost) ? std::nan("") : 0.0);
+  };
+  const logs::LinkStatsRecord* previous = nullptr;
   for (const logs::LinkStatsRecord& r : records) {
     const double t = static_cast<double>(r.log_time_ns) * 1e-9;
-    std::vector<std::string> touched;
-    for (const auto& [name, value] : r.values) {
-      const std::string node =
-          name.starts_with("robot") ? "robot" : (name.starts_with("bridge") ? "bridge" : "link");
-      const bool rate = name.find("per_s") != std::string::npos || name.find("_ps") != std::string::npos;
-      ui::LinkStatSeries& s = series(node);
-      std::vector<double>* column = nullptr;
-      if (name.find("bytes") != std::string::npos && rate)
-        column = &s.bytes_per_s;
-      else if (name.find("frames") != std::string::npos && rate)
-        column = &s.frames_per_s;
-      else if (name.find("crc") != std::string::npos)
-        column = &s.crc_errors;
-      else if (name.find("loss") != std::string::npos)
-        column = &s.loss_percent;
-      if (column == nullptr) continue;
-      if (s.t_s.empty() || s.t_s.back() != t) {
-        s.t_s.push_back(t);
-        // Keep the columns aligned with t_s.
-        for (auto* c : {&s.bytes_per_s, &s.frames_per_s, &s.crc_errors, &s.loss_percent})
-          c->resize(s.t_s.size() - 1, std::nan(""));
-      }
-      column->resize(s.t_s.size() - 1, std::nan(""));
-      column->push_back(value);
-    }
+    auto rate = [&](std::string_view name) {
+      if (previous == nullptr) return nan;
+      const double dt = t - static_cast<double>(previous->log_time_ns) * 1e-9;
+      return dt > 0 ? (get(r, name) - get(*previous, name)) / dt : nan;
+    };
+    for (ui::LinkStatSeries* s : {&rx, &tx, &robot, &bridge}) s->t_s.push_back(t);
+    rx.bytes_per_s.push_back(get(r, "rx_bytes_per_s"));
+    rx.frames_per_s.push_back(get(r, "rx_frames_per_s"));
+    rx.crc_errors.push_back(get(r, "crc_errors"));
+    tx.bytes_per_s.push_back(get(r, "tx_bytes_per_s"));
+    robot.frames_per_s.push_back(rate("robot_frames"));
+    robot.loss_percent.push_back(loss(get(r, "robot_frames"), get(r, "robot_lost_frames")));
+    bridge.frames_per_s.push_back(rate("bridge_frames"));
+    bridge.loss_percent.push_back(loss(get(r, "bridge_frames"), get(r, "bridge_lost_frames")));
+    previous = &r;
   }
-  for (auto& s : d.nodes) {
-    for (auto* c : {&s.bytes_per_s, &s.frames_per_s, &s.crc_errors, &s.loss_percent}) {
-      const bool any = std::any_of(c->begin(), c->end(), [](double v) { return !std::isnan(v); });
-      if (!any)
-        c->clear();
-      else
-        c->resize(s.t_s.size(), std::nan(""));
+  ui::LinkPlotData d;
+  for (ui::LinkStatSeries* s : {&rx, &tx, &robot, &bridge}) {
+    for (auto* c : {&s->bytes_per_s, &s->frames_per_s, &s->crc_errors, &s->loss_percent}) {
+      if (std::none_of(c->begin(), c->end(), [](double v) { return std::isfinite(v); })) c->clear();
     }
+    const bool any = !s->bytes_per_s.empty() || !s->frames_per_s.empty() || !s->crc_errors.empty() ||
+                     !s->loss_percent.empty();
+    if (any) d.nodes.push_back(std::move(*s));
   }
-  std::erase_if(d.nodes, [](const ui::LinkStatSeries& s) { return s.t_s.empty(); });
   return d;
 }
 
