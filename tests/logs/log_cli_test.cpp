@@ -13,6 +13,7 @@
 #include <QFileInfo>
 #include <QProcess>
 #include <QTemporaryDir>
+#include <memory>
 
 #include "trackstation/logs/log_reader.hpp"
 
@@ -202,3 +203,90 @@ TEST(RunLog, AnExistingPathIsRefusedBeforeAnythingRuns) {
 }
 
 }  // namespace
+
+// --- report and export (issue 4, items 4, 5 and 7) -------------------------------------------
+
+QByteArray read_all(const QString& path) {
+  QFile f(path);
+  EXPECT_TRUE(f.open(QIODevice::ReadOnly)) << path.toStdString();
+  return f.readAll();
+}
+
+/// A small simulated log (the paper square on the robot plant) and its CSV.
+struct SimulatedLog {
+  QTemporaryDir dir;
+  QString log, csv;
+};
+std::unique_ptr<SimulatedLog> simulated_log() {
+  auto s = std::make_unique<SimulatedLog>();
+  s->log = s->dir.filePath("run.mcap");
+  s->csv = s->dir.filePath("run.csv");
+  const Result r =
+      run({"simulate", paper_square(), "--plant", "robot", "--quiet", "--log", s->log, "--csv", s->csv});
+  EXPECT_EQ(r.exit_code, 0) << r.err.toStdString();
+  return s;
+}
+
+TEST(ReportCli, WritesThePageAndDeterministicMetrics) {
+  const auto s = simulated_log();
+  const QString a = s->dir.filePath("a"), b = s->dir.filePath("b");
+  const Result ra = run({"report", s->log, "--out", a});
+  ASSERT_EQ(ra.exit_code, 0) << ra.err.toStdString();
+  const Result rb = run({"report", s->log, "--out", b});
+  ASSERT_EQ(rb.exit_code, 0) << rb.err.toStdString();
+  for (const char* f : {"report.html", "metrics.json", "xy.png", "xy.svg", "velocities.png", "errors.svg"})
+    EXPECT_TRUE(QFileInfo::exists(a + "/" + f)) << f;
+  EXPECT_EQ(read_all(a + "/metrics.json"), read_all(b + "/metrics.json"));  // byte-identical
+  const QByteArray html = read_all(a + "/report.html");
+  EXPECT_TRUE(html.contains("data:image/png;base64,"));
+  EXPECT_FALSE(html.contains("http://"));
+  EXPECT_FALSE(html.contains("https://"));
+}
+
+TEST(ReportCli, FailIfSetsExitCode3OnlyWhenAThresholdIsCrossed) {
+  const auto s = simulated_log();
+  const Result crossed = run({"report", s->log, "--out", s->dir.filePath("r1"), "--fail-if",
+                              "rms_position_error_m>0.001", "--fail-if", "max_abs_v_mps>10"});
+  EXPECT_EQ(crossed.exit_code, 3) << crossed.err.toStdString();
+  EXPECT_TRUE(crossed.err.contains("rms_position_error_m")) << crossed.err.toStdString();
+  const Result held =
+      run({"report", s->log, "--out", s->dir.filePath("r2"), "--fail-if", "rms_position_error_m>10"});
+  EXPECT_EQ(held.exit_code, 0) << held.err.toStdString();
+  const Result bad = run({"report", s->log, "--out", s->dir.filePath("r3"), "--fail-if", "nonsense"});
+  expect_one_line_exit_2(bad, "--fail-if");
+}
+
+TEST(ReportCli, UnreadableAndNonMcapFilesExit2WithOneLine) {
+  QTemporaryDir dir;
+  const QString text = dir.filePath("not.mcap");
+  QFile f(text);
+  ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+  f.write("this is not an MCAP file\n");
+  f.close();
+  expect_one_line_exit_2(run({"report", text, "--out", dir.filePath("o")}), "not.mcap");
+  expect_one_line_exit_2(run({"report", dir.filePath("missing.mcap"), "--out", dir.filePath("o")}),
+                         "missing.mcap");
+  expect_one_line_exit_2(run({"export", text, "--csv", dir.filePath("o.csv")}), "not.mcap");
+  EXPECT_FALSE(QFileInfo::exists(dir.filePath("o.csv")));
+}
+
+TEST(ExportCli, CsvIsByteIdenticalToSimulateCsv) {
+  const auto s = simulated_log();
+  const QString out = s->dir.filePath("export.csv");
+  const Result r = run({"export", s->log, "--csv", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err.toStdString();
+  EXPECT_EQ(read_all(out), read_all(s->csv));
+}
+
+TEST(ReportCli, ACutLogStillReportsWhatItHolds) {
+  const auto s = simulated_log();
+  QByteArray bytes = read_all(s->log);
+  const QString cut = s->dir.filePath("cut.mcap");
+  QFile f(cut);
+  ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+  f.write(bytes.left(bytes.size() / 2 + 7));  // a killed process: cut in the middle of a record
+  f.close();
+  const Result r = run({"report", cut, "--out", s->dir.filePath("cut-report")});
+  EXPECT_EQ(r.exit_code, 0) << r.err.toStdString();
+  EXPECT_TRUE(QFileInfo::exists(s->dir.filePath("cut-report/report.html")));
+}
