@@ -9,3 +9,10 @@ add_executable(ts_link_bench link_bench.cpp)
 target_link_libraries(ts_link_bench PRIVATE ts::link_protocol benchmark::benchmark)
 target_include_directories(ts_link_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/link)
 ts_set_warnings(ts_link_bench)
+
+# Logs and reports (issue 4): a one-hour 100 Hz log written, read and reported (docs/performance.md).
+if(TARGET ts_logs)
+  add_executable(ts_report_bench report_bench.cpp)
+  target_link_libraries(ts_report_bench PRIVATE ts::core ts::logs ts_ui Qt6::Widgets)
+  ts_set_warnings(ts_report_bench)
+endif()

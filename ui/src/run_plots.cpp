@@ -37,6 +37,122 @@ QVector<double> to_qvector(const std::vector<double>& v) {
   return QVector<double>(v.begin(), v.end());
 }
 
+// Long runs (an hour at 100 Hz is 360,000 samples) are reduced before drawing: a series with more
+// than kDecimateAbove points per pixel column of the plot. Short runs are drawn as they are.
+constexpr double kDecimateAbove = 2.0;
+
+/// Min/max per pixel column: for each of `columns` equal slices of [keys.front(), keys.back()],
+/// the first, lowest, highest and last sample, in time order (spikes stay visible). A non-finite
+/// value is kept (once per run of them) so the graph keeps its gap.
+void decimate_min_max(const std::vector<double>& keys, const std::vector<double>& values, std::size_t n,
+                      int columns, QVector<double>& out_k, QVector<double>& out_v) {
+  out_k.clear();
+  out_v.clear();
+  if (n == 0) return;
+  out_k.reserve(4 * columns + 16);
+  out_v.reserve(4 * columns + 16);
+  const double k0 = keys.front(), k1 = keys[n - 1];
+  const double scale = k1 > k0 ? columns / (k1 - k0) : 0.0;
+  std::size_t first = 0, last = 0, lo = 0, hi = 0;
+  bool open = false, gap = false;
+  long bucket = -1;
+  auto flush = [&] {
+    if (!open) return;
+    std::size_t idx[4] = {first, lo, hi, last};
+    std::sort(idx, idx + 4);
+    for (int j = 0; j < 4; ++j) {
+      if (j > 0 && idx[j] == idx[j - 1]) continue;
+      out_k.push_back(keys[idx[j]]);
+      out_v.push_back(values[idx[j]]);
+    }
+    open = false;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = values[i];
+    if (!std::isfinite(v)) {
+      flush();
+      if (!gap) {
+        out_k.push_back(keys[i]);
+        out_v.push_back(v);
+      }
+      gap = true;
+      continue;
+    }
+    gap = false;
+    const long b = std::clamp(static_cast<long>((keys[i] - k0) * scale), 0L, static_cast<long>(columns));
+    if (!open || b != bucket) {
+      flush();
+      bucket = b;
+      first = last = lo = hi = i;
+      open = true;
+      continue;
+    }
+    last = i;
+    if (v < values[lo]) lo = i;
+    if (v > values[hi]) hi = i;
+  }
+  flush();
+}
+
+/// Distance of (px, py) from the segment (ax, ay)-(bx, by).
+double segment_distance(double px, double py, double ax, double ay, double bx, double by) {
+  const double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
+  double u = len2 > 0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0;
+  u = std::clamp(u, 0.0, 1.0);
+  return std::hypot(px - (ax + u * dx), py - (ay + u * dy));
+}
+
+/// Shape-keeping path reduction for long runs: keeps the ends, every index in `keep` (segment
+/// starts, sorted) and the point before each, non-finite points (gaps), and otherwise drops a point
+/// when it and all points since the last kept one lie within `tolerance_m` (half a pixel) of the
+/// straight line from the last kept point: first points closer than that to the last kept one,
+/// then points on a straight or gently curved run (a run is at most 64 points).
+void decimate_path(const std::vector<double>& x, const std::vector<double>& y, std::size_t n,
+                   double tolerance_m, const std::vector<std::size_t>& keep, QVector<double>& out_x,
+                   QVector<double>& out_y) {
+  out_x.clear();
+  out_y.clear();
+  constexpr std::size_t kMaxRun = 64;
+  std::size_t next_keep = 0;
+  std::size_t anchor = 0;
+  bool have_anchor = false;
+  std::size_t last_pushed = static_cast<std::size_t>(-1);
+  auto push = [&](std::size_t i) {
+    if (last_pushed == i) return;
+    out_x.push_back(x[i]);
+    out_y.push_back(y[i]);
+    last_pushed = i;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    while (next_keep < keep.size() && keep[next_keep] < i) ++next_keep;
+    const bool forced = i == 0 || i + 1 == n || (next_keep < keep.size() && keep[next_keep] == i) ||
+                        (next_keep < keep.size() && keep[next_keep] == i + 1);
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) {
+      if (have_anchor && i > 0) push(i - 1);
+      push(i);
+      have_anchor = false;
+      continue;
+    }
+    if (!have_anchor) {
+      push(i);
+      anchor = i;
+      have_anchor = true;
+      continue;
+    }
+    bool fits = i - anchor <= kMaxRun;
+    for (std::size_t j = anchor + 1; fits && j < i; ++j)
+      fits = segment_distance(x[j], y[j], x[anchor], y[anchor], x[i], y[i]) <= tolerance_m;
+    if (!fits) {
+      push(i - 1);  // the run ends at the previous point
+      anchor = i - 1;
+    }
+    if (forced) {
+      push(i);
+      anchor = i;
+    }
+  }
+}
+
 QString title_text(const char* what, const std::string& name, const std::string& settings) {
   QString s = QString::fromUtf8(what);
   if (!name.empty()) s += QString::fromUtf8(" \u2014 ") + QString::fromStdString(name);
@@ -59,6 +175,7 @@ QCPLayoutGrid* reset_plot(QCustomPlot& plot, const QString& title) {
   plot.setAutoAddPlottableToLegend(false);
   plot.setBackground(Qt::white);
   plot.setFont(QFont(kFontFamily, 10));
+  plot.setPlottingHint(QCP::phFastPolylines, false);  // set again by a decimated (long) series
   plot.setAntialiasedElements(QCP::aeAll);
   plot.setNotAntialiasedElements(QCP::aeGrid | QCP::aeAxes);
   plot.plotLayout()->setRowSpacing(0);
@@ -139,17 +256,40 @@ QCPGraph* add_graph(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<doub
                     const std::vector<double>& values, const QString& name, const QPen& graph_pen,
                     QCPGraph::LineStyle style = QCPGraph::lsLine) {
   QCPGraph* graph = plot.addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
-  graph->setData(to_qvector(keys), to_qvector(values), true);
+  const std::size_t n = std::min(keys.size(), values.size());
+  const int columns = std::max(1, plot.width());
+  if (static_cast<double>(n) > kDecimateAbove * columns) {
+    QVector<double> k, v;
+    decimate_min_max(keys, values, n, columns, k, v);
+    graph->setData(k, v, true);
+    // A dense zigzag as one wide antialiased polyline is slow in Qt's stroker: draw the segments
+    // one by one (joins are invisible at this density). Short runs keep the default.
+    plot.setPlottingHint(QCP::phFastPolylines, true);
+  } else {
+    graph->setData(to_qvector(keys), to_qvector(values), true);
+  }
   graph->setName(name);
   graph->setPen(graph_pen);
   graph->setLineStyle(style);
   return graph;
 }
 
+/// A path; when it has more than kDecimateAbove points per pixel column of the plot, points closer
+/// than `tolerance_m` (about half a pixel) to the last kept one are dropped, except `keep`.
 QCPCurve* add_curve(QCPAxisRect* rect, const std::vector<double>& x, const std::vector<double>& y,
-                    const QString& name, const QPen& curve_pen) {
+                    const QString& name, const QPen& curve_pen, double tolerance_m = 0.0,
+                    const std::vector<std::size_t>& keep = {}) {
   auto* curve = new QCPCurve(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
-  curve->setData(to_qvector(x), to_qvector(y));
+  const std::size_t n = std::min(x.size(), y.size());
+  const int columns = std::max(1, rect->parentPlot()->width());
+  if (tolerance_m > 0.0 && static_cast<double>(n) > kDecimateAbove * columns) {
+    QVector<double> dx, dy;
+    decimate_path(x, y, n, tolerance_m, keep, dx, dy);
+    curve->setData(dx, dy);
+    rect->parentPlot()->setPlottingHint(QCP::phFastPolylines, true);  // see add_graph
+  } else {
+    curve->setData(to_qvector(x), to_qvector(y));
+  }
   curve->setName(name);
   curve->setPen(curve_pen);
   return curve;
@@ -410,38 +550,57 @@ void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_m
   plot.setViewport(plot.rect());  // a hidden widget gets no resize event
   // The tick labels' widths depend on the ranges and move the axis rect's edges: a few passes
   // converge to a pixel.
+  // Layout only (no drawing): the same phases as QCustomPlot::updateLayout; one replot at the end.
   for (int pass = 0; pass < 4; ++pass) {
-    plot.replot();
+    for (auto phase :
+         {QCPLayoutElement::upPreparation, QCPLayoutElement::upMargins, QCPLayoutElement::upLayout})
+      plot.plotLayout()->update(phase);
     const double w_px = std::max(1, rect->width());
     const double h_px = std::max(1, rect->height());
     const double m_per_px = std::max((x_max - x_min) / w_px, (y_max - y_min) / h_px);
     rect->axis(QCPAxis::atBottom)->setRange(cx - 0.5 * m_per_px * w_px, cx + 0.5 * m_per_px * w_px);
     rect->axis(QCPAxis::atLeft)->setRange(cy - 0.5 * m_per_px * h_px, cy + 0.5 * m_per_px * h_px);
   }
+  plot.replot();
 }
+
+namespace {
+
+/// Half a pixel in metres for a path plot whose data spans the box: a lower bound of the equal
+/// scale's metres per pixel (the axis rect is smaller than the plot), so at most half a pixel.
+double half_pixel_m(const QCustomPlot& plot, double x_lo, double x_hi, double y_lo, double y_hi) {
+  const double w = std::max(1, plot.width()), h = std::max(1, plot.height());
+  const double m_per_px = std::max((x_hi - x_lo) / w, (y_hi - y_lo) / h);
+  return std::isfinite(m_per_px) ? 0.5 * m_per_px : 0.0;
+}
+
+}  // namespace
 
 void configure_xy_plot(QCustomPlot& plot, const RunPlotData& data) {
   QCPLayoutGrid* body = reset_plot(plot, title_text("XY path", data.trajectory_name, data.settings_label));
   QCPAxisRect* rect = xy_axis_rect(plot, body);
   QCPLegend* legend = side_legend(plot, body);
 
+  auto [x_lo, x_hi] = min_max({&data.x_ref_m, &data.x_m, &data.x_true_m});
+  auto [y_lo, y_hi] = min_max({&data.y_ref_m, &data.y_m, &data.y_true_m});
+  const double tol = half_pixel_m(plot, x_lo, x_hi, y_lo, y_hi);
+  const std::vector<std::size_t> starts = segment_start_indices(data.t_s, data.segments);
+
   QCPCurve* ref = add_curve(rect, data.x_ref_m, data.y_ref_m, QStringLiteral("reference"),
-                            pen(kReferenceColor, 1.6, Qt::DashLine));
+                            pen(kReferenceColor, 1.6, Qt::DashLine), tol, starts);
   ref->addToLegend(legend);
   QCPCurve* robot =
       add_curve(rect, data.x_m, data.y_m,
                 data.has_distinct_truth ? QStringLiteral("robot (odometry)") : QStringLiteral("robot"),
-                pen(kRobotColor, 2.0));
+                pen(kRobotColor, 2.0), tol, starts);
   robot->addToLegend(legend);
   if (data.has_distinct_truth) {
     QCPCurve* truth = add_curve(rect, data.x_true_m, data.y_true_m, QStringLiteral("robot (true)"),
-                                pen(kTruthColor, 1.4, Qt::DashDotLine));
+                                pen(kTruthColor, 1.4, Qt::DashDotLine), tol, starts);
     truth->addToLegend(legend);
   }
   add_path_markers(rect, legend, data.t_s, data.x_ref_m, data.y_ref_m, data.segments);
 
-  auto [x_lo, x_hi] = min_max({&data.x_ref_m, &data.x_m, &data.x_true_m});
-  auto [y_lo, y_hi] = min_max({&data.y_ref_m, &data.y_m, &data.y_true_m});
   if (data.size() > 0) {
     auto* ref_start =
         add_markers(rect, {data.x_ref_m.front()}, {data.y_ref_m.front()}, QStringLiteral("reference start"),
@@ -528,11 +687,12 @@ void configure_reference_xy_plot(QCustomPlot& plot, const TrajectoryPlotData& da
       reset_plot(plot, title_text("Reference path", data.trajectory_name, data.settings_label));
   QCPAxisRect* rect = xy_axis_rect(plot, body);
   QCPLegend* legend = side_legend(plot, body);
-  add_curve(rect, data.x_m, data.y_m, QStringLiteral("reference"), pen(kReferenceColor, 1.8))
-      ->addToLegend(legend);
-  add_path_markers(rect, legend, data.t_s, data.x_m, data.y_m, data.segments);
   auto [x_lo, x_hi] = min_max({&data.x_m});
   auto [y_lo, y_hi] = min_max({&data.y_m});
+  add_curve(rect, data.x_m, data.y_m, QStringLiteral("reference"), pen(kReferenceColor, 1.8),
+            half_pixel_m(plot, x_lo, x_hi, y_lo, y_hi), segment_start_indices(data.t_s, data.segments))
+      ->addToLegend(legend);
+  add_path_markers(rect, legend, data.t_s, data.x_m, data.y_m, data.segments);
   if (data.size() > 0) {
     add_markers(rect, {data.x_m.front()}, {data.y_m.front()}, QStringLiteral("start"),
                 QCPScatterStyle(QCPScatterStyle::ssSquare, kReferenceColor, Qt::white, 9))
