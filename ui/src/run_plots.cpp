@@ -265,6 +265,9 @@ QCPGraph* add_graph(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<doub
     // A dense zigzag as one wide antialiased polyline is slow in Qt's stroker: draw the segments
     // one by one (joins are invisible at this density). Short runs keep the default.
     plot.setPlottingHint(QCP::phFastPolylines, true);
+    // At several samples per pixel column antialiasing only costs time (reset_plot forces it again).
+    plot.setAntialiasedElement(QCP::aePlottables, false);
+    graph->setAntialiased(false);
   } else {
     graph->setData(to_qvector(keys), to_qvector(values), true);
   }
