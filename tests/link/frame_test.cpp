@@ -159,8 +159,15 @@ TEST(Deframer, WrongVersionIsCountedNotDelivered) {
   Deframer d;
   Header h;
   h.version = 2;
+  EXPECT_EQ(d.last_bad_version(), 0u);
   EXPECT_TRUE(feed(d, frame_of(h, {0x01})).empty());
   EXPECT_EQ(d.counters().bad_version, 1u);
+  EXPECT_EQ(d.last_bad_version(), 2u);  // the protocol the sender speaks, for the station to name
+  h.version = 7;
+  EXPECT_TRUE(feed(d, frame_of(h, {0x01})).empty());
+  EXPECT_EQ(d.last_bad_version(), 7u);
+  EXPECT_EQ(feed(d, frame_of(Header{}, {0x01})).size(), 1u);
+  EXPECT_EQ(d.last_bad_version(), 7u);  // a good frame does not clear it
 }
 
 // Every single-bit flip of an encoded frame (delimiter included) must not be delivered; the next good

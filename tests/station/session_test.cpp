@@ -133,6 +133,70 @@ TEST_F(SessionTest, LateAnswersToRetriedHellosAreNotARestartButANewHelloIs) {
   EXPECT_EQ(restarts(), 2) << events.join("\n").toStdString();
 }
 
+TEST_F(SessionTest, ARestartWhoseBootHelloPassedForAnAnswerIsToldByTheHeartbeatsUptime) {
+  QStringList events;
+  QObject::connect(&session, &Session::event, [&](const QString& e) { events << e; });
+  ASSERT_TRUE(session.start());
+  run_for(600);  // our first Hello and a retry
+  transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
+  transport.feed(frame_of(Heartbeat{40'000, 0}, kRobot, robot_seq++));
+  run_for(300);
+  transport.feed(frame_of(Heartbeat{40'300, 0}, kRobot, robot_seq++));
+  // The robot reboots: its boot Hello comes while our retry is unanswered, so it passes for the answer.
+  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  const auto restarts = [&] { return events.filter("uptime went back").size(); };
+  EXPECT_EQ(restarts(), 0) << events.join("\n").toStdString();
+  run_for(200);
+  transport.feed(frame_of(Heartbeat{200, 0}, kRobot, 1));  // uptime 40.3 s -> 0.2 s
+  ASSERT_EQ(restarts(), 1) << events.join("\n").toStdString();
+  EXPECT_TRUE(events.filter("uptime went back").front().contains("40.3 s to 0.2 s"))
+      << events.join("\n").toStdString();
+  EXPECT_EQ(session.robot_state_source(), StateSource::kNone);
+  run_for(200);
+  transport.feed(frame_of(Heartbeat{400, 0}, kRobot, 2));  // onwards from the new boot: no second report
+  EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
+
+  // A restart told by its Hello is not told again by the next Heartbeat.
+  run_for(4000);
+  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  transport.feed(frame_of(Heartbeat{10, 0}, kRobot, 1));
+  EXPECT_EQ(events.filter("said Hello again").size(), 1) << events.join("\n").toStdString();
+  EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
+}
+
+TEST_F(SessionTest, FramesOfAnotherProtocolVersionAreToldAndNamedWhenTheHandshakeFails) {
+  QStringList events;
+  QString failure;
+  QObject::connect(&session, &Session::event, [&](const QString& e) { events << e; });
+  QObject::connect(&session, &Session::handshake_failed, [&](const QString& why) { failure = why; });
+  ASSERT_TRUE(session.start());
+  // A robot on a newer protocol: its Hello has a good CRC but version 2 in the header.
+  std::array<std::uint8_t, Hello::kPayloadSize> payload{};
+  ASSERT_TRUE(robot_hello().encode(payload));
+  const Header newer{static_cast<std::uint8_t>(kProtocolVersion + 1), MessageType::kHello, kRobot,
+                     address::kStation, 0};
+  std::array<std::uint8_t, kMaxWireFrameSize> wire{};
+  const auto n = encode_frame(newer, payload, wire);
+  ASSERT_TRUE(n);
+  const QByteArray frame(reinterpret_cast<const char*>(wire.data()), static_cast<qsizetype>(*n));
+  for (int i = 0; i < 3; ++i) {
+    transport.feed(frame);
+    run_for(500);
+  }
+  EXPECT_EQ(session.link_state(), LinkState::kHandshaking);
+  ASSERT_EQ(events.filter("protocol version").size(), 1) << events.join("\n").toStdString();
+  EXPECT_TRUE(events.filter("protocol version")
+                  .front()
+                  .contains(QStringLiteral("in protocol version %1 dropped: this station speaks version %2")
+                                .arg(kProtocolVersion + 1)
+                                .arg(kProtocolVersion)))
+      << events.join("\n").toStdString();
+  run_for(2000);
+  EXPECT_TRUE(failure.contains("no Hello")) << failure.toStdString();
+  EXPECT_TRUE(failure.contains(QStringLiteral("3 frame(s) in protocol version %1").arg(kProtocolVersion + 1)))
+      << failure.toStdString();
+}
+
 TEST_F(SessionTest, StartFailsWhenTheTransportCannotOpen) {
   transport.fail_open = true;
   EXPECT_FALSE(session.start());

@@ -128,6 +128,7 @@ std::optional<FrameView> Deframer::finish() {
       return std::nullopt;
     case RawFrameError::kVersion:
       ++counters_.bad_version;
+      last_bad_version_ = decoded_[0];
       return std::nullopt;
     case RawFrameError::kNone:
       break;

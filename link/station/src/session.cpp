@@ -130,6 +130,7 @@ Session::~Session() = default;
 bool Session::start() {
   if (!transport_.is_open() && !transport_.open()) return false;
   started_ = true;
+  robot_uptime_ms_.reset();
   session_start_ms_ = now_ms();
   rate_window_start_ms_ = session_start_ms_;
   if (config_.tick_interval_ms > 0) timer_.start();
@@ -289,6 +290,19 @@ void Session::on_bytes(const QByteArray& bytes) {
   }
   feeding_ = false;
   stats_.rx = deframer_.counters();
+  if (stats_.rx.bad_version > 0 && bad_version_told_ == 0) {
+    bad_version_told_ = stats_.rx.bad_version;
+    emit event(version_mismatch());
+  }
+}
+
+QString Session::version_mismatch() const {
+  return QStringLiteral(
+             "%1 frame(s) in protocol version %2 dropped: this station speaks version %3 (the firmware "
+             "and the station are from different releases)")
+      .arg(deframer_.counters().bad_version)
+      .arg(deframer_.last_bad_version())
+      .arg(kProtocolVersion);
 }
 
 NodeStats* Session::node_of(std::uint8_t source) {
@@ -393,6 +407,7 @@ void Session::on_robot_frame(const FrameView& frame) {
       deframer_.sequences().reset(frame.header.source);
       if (handshaken_) {
         emit event(QStringLiteral("robot %1 said Hello again (it restarted?)").arg(h->robot_id));
+        robot_uptime_ms_.reset();  // told once: its next Heartbeat sets a new reference
         state_source_ = StateSource::kNone;
         return;
       }
@@ -419,6 +434,18 @@ void Session::on_robot_frame(const FrameView& frame) {
       const auto hb = decode_message<Heartbeat>(frame);
       if (!hb) break;
       ++node.heartbeats;
+      // The robot's uptime restarts at its boot: one that went back (not by the 49.7-day wrap) means a
+      // restart, also one whose boot Hello was taken for the answer to one of our Hellos.
+      if (robot_uptime_ms_ && hb->uptime_ms < *robot_uptime_ms_ &&
+          *robot_uptime_ms_ - hb->uptime_ms < (1u << 31)) {
+        emit event(QStringLiteral("robot %1 restarted (its uptime went back from %2 s to %3 s)")
+                       .arg(config_.robot_id)
+                       .arg(*robot_uptime_ms_ / 1000.0, 0, 'f', 1)
+                       .arg(hb->uptime_ms / 1000.0, 0, 'f', 1));
+        deframer_.sequences().reset(frame.header.source);
+        state_source_ = StateSource::kNone;
+      }
+      robot_uptime_ms_ = hb->uptime_ms;
       if (last_echo_robot_ != hb->last_seen_sequence) {
         last_echo_robot_ = hb->last_seen_sequence;
         const std::uint64_t sent = tx_time_ms_[hb->last_seen_sequence];
@@ -710,10 +737,12 @@ void Session::tick() {
     if (!after_reopen_ && !handshake_failed_reported_ &&
         now - handshake_started_ms_ > config_.handshake_timeout_ms) {
       handshake_failed_reported_ = true;
-      emit handshake_failed(QStringLiteral("no Hello from robot %1 within %2 s (%3)")
-                                .arg(config_.robot_id)
-                                .arg(config_.handshake_timeout_ms / 1000.0)
-                                .arg(transport_.description().text()));
+      QString why = QStringLiteral("no Hello from robot %1 within %2 s (%3)")
+                        .arg(config_.robot_id)
+                        .arg(config_.handshake_timeout_ms / 1000.0)
+                        .arg(transport_.description().text());
+      if (deframer_.counters().bad_version > 0) why += QStringLiteral("; ") + version_mismatch();
+      emit handshake_failed(why);
     }
     if (now - last_hello_ms_ >= config_.hello_retry_ms) send_hello();
   }

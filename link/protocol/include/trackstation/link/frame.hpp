@@ -139,6 +139,9 @@ class Deframer {
   }
 
   const LinkCounters& counters() const { return counters_; }
+  /// The version byte of the last frame counted in bad_version (its CRC was good, so the byte is what
+  /// the sender wrote: the protocol it speaks); 0 before any.
+  std::uint8_t last_bad_version() const { return last_bad_version_; }
   SequenceTracker& sequences() { return sequences_; }
   /// Drops any partial frame (e.g. after the port reopened); counters are kept.
   void reset_partial() {
@@ -156,6 +159,7 @@ class Deframer {
   std::array<std::uint8_t, kMaxFrameSize> decoded_;         ///< only what cobs_decode wrote is read
   std::size_t length_ = 0;
   bool skipping_ = false;  ///< oversized: discard until the next delimiter
+  std::uint8_t last_bad_version_ = 0;
   LinkCounters counters_;
   SequenceTracker sequences_;
 };

@@ -5,7 +5,10 @@
 //   handshake:   Hello (broadcast: the bridge answers and relays it), repeated every hello_retry_ms
 //                until the robot's Hello arrives; handshake_failed() after handshake_timeout_ms.
 //                The bridge's Hello is recorded (and timed). A robot Hello after the handshake
-//                that answers one of our retries is not a restart; any other one is reported.
+//                that answers one of our retries is not a restart; any other one is reported, and
+//                so is a robot Heartbeat whose uptime went back (a restart whose boot Hello passed
+//                for an answer). Frames of another protocol version are reported once as an event
+//                and named in the handshake failure.
 //   heartbeats:  to the robot at heartbeat_hz (default 5 Hz) while the link is up or lost-but-open;
 //                last_seen_sequence = the last sequence received from the robot.
 //   parameters:  set_parameters() sends SetParameters (repeated until Parameters arrives) and
@@ -207,6 +210,8 @@ class Session : public QObject {
   void pump_upload();
   void finish_upload();
   void note_rtt(NodeStats& node, std::uint64_t sent_ms);
+  /// "N frame(s) in protocol version V dropped: this station speaks version 1 (...)".
+  QString version_mismatch() const;
   void update_rates();
   void set_robot_state(RobotState state, StateSource source);
   void maybe_report_recovery(bool timed_out);
@@ -234,6 +239,9 @@ class Session : public QObject {
   // robot's boot Hello completed the handshake) while any is outstanding and the last was sent less
   // than handshake_timeout_ms ago; otherwise the robot said Hello by itself: it restarted.
   std::uint32_t hellos_unanswered_ = 0;
+  // The uptime in the robot's last Heartbeat since start(): a smaller one means the robot restarted.
+  std::optional<std::uint32_t> robot_uptime_ms_;
+  std::uint64_t bad_version_told_ = 0;  // frames of another protocol version when that was first told
   bool after_reopen_ = false;
   std::uint64_t handshake_started_ms_ = 0, last_hello_ms_ = 0, last_heartbeat_ms_ = 0;
   std::uint64_t session_start_ms_ = 0;
