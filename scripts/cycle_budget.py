@@ -350,6 +350,7 @@ def summary(stats, control, totals, exclusive, by_app):
         "odometry_integrate": per_call("ts::core::PoseT<double> ts::core::integrate_exact<double>("),
         "wheel_pid_step": per_call("ts::core::WheelDrive::step(", in_run=False),
         "encode_raw_frame": per_call("ts::link::encode_raw_frame("),
+        "seal_raw_frame": per_call("ts::link::seal_raw_frame("),
         "encode_message": per_call("std::optional<unsigned int> ts::link::encode_message<"),
         "telemetry_pose_encode": per_call("ts::link::TelemetryPose::encode("),
         "telemetry_control_encode": per_call("ts::link::TelemetryControl::encode("),

@@ -99,6 +99,61 @@ TEST(Cobs, DecodeOverflowIsNullopt) {
   EXPECT_FALSE(cobs_decode(enc, out).has_value());
 }
 
+/// The encoding by its definition, one byte at a time (no fast paths): the reference for the word-at-a-time
+/// encoder.
+Bytes reference_encode(const Bytes& in) {
+  Bytes out{0};
+  std::size_t code_at = 0;
+  std::uint8_t code = 1;
+  for (const std::uint8_t b : in) {
+    if (code == 0xFF) {
+      out[code_at] = code;
+      code_at = out.size();
+      out.push_back(0);
+      code = 1;
+    }
+    if (b == 0) {
+      out[code_at] = code;
+      code_at = out.size();
+      out.push_back(0);
+      code = 1;
+    } else {
+      out.push_back(b);
+      ++code;
+    }
+  }
+  out[code_at] = code;
+  return out;
+}
+
+// cobs_encode copies four bytes at a time and finds the zeros among them with a mask (issue 6): every
+// length, every alignment of input and output, and the bytes that defeat a naive zero-byte mask (0x01 above
+// a 0x00 borrows into it, 0x80 has only the top bit) give the reference's bytes.
+TEST(Cobs, WordAtATimeEncodeEqualsTheByteWiseReference) {
+  std::mt19937 rng(6);
+  const std::uint8_t tricky[] = {0x00, 0x01, 0x80, 0x81, 0x7F, 0xFF, 0xFE, 0x00};
+  for (std::size_t len = 0; len <= 260; ++len) {
+    for (std::size_t offset = 0; offset < 4; ++offset) {
+      for (int rep = 0; rep < 4; ++rep) {
+        Bytes storage(len + offset);
+        for (std::size_t i = 0; i < len; ++i) {
+          const auto r = static_cast<std::uint8_t>(rng());
+          storage[offset + i] =
+              rep == 0 ? r : (rep == 1 ? tricky[r % 8] : (rep == 2 ? (r < 128 ? 0 : 1) : 0x01));
+        }
+        const Bytes raw(storage.begin() + static_cast<std::ptrdiff_t>(offset), storage.end());
+        Bytes out(cobs_max_encoded_size(len) + offset);
+        const auto n = cobs_encode(std::span<const std::uint8_t>(storage).subspan(offset),
+                                   std::span<std::uint8_t>(out).subspan(offset));
+        ASSERT_TRUE(n.has_value()) << len;
+        const Bytes got(out.begin() + static_cast<std::ptrdiff_t>(offset),
+                        out.begin() + static_cast<std::ptrdiff_t>(offset + *n));
+        ASSERT_EQ(got, reference_encode(raw)) << "length " << len << ", offset " << offset << ", rep " << rep;
+      }
+    }
+  }
+}
+
 TEST(Cobs, RoundTripRandomBuffers) {
   std::mt19937 rng(20240603);
   for (std::size_t len = 0; len <= 600; ++len) {

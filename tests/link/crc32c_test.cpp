@@ -47,5 +47,31 @@ TEST(Crc32c, IncrementalEqualsWhole) {
   EXPECT_EQ(state ^ kCrc32cXorOut, kCrc32cCheck);
 }
 
+/// The CRC bit by bit (the reflected polynomial, no table): the reference for the sliced, word-loading one.
+std::uint32_t bitwise_crc32c(std::span<const std::uint8_t> bytes) {
+  std::uint32_t c = kCrc32cInit;
+  for (const std::uint8_t b : bytes) {
+    c ^= b;
+    for (int bit = 0; bit < 8; ++bit) c = (c & 1u) ? (c >> 1) ^ 0x82F63B78u : (c >> 1);
+  }
+  return c ^ kCrc32cXorOut;
+}
+
+// The sliced CRC loads four bytes as one little-endian word (issue 6): every start alignment and every
+// length up to 40 bytes agree with the bitwise definition, and the compile-time path with the run-time one.
+TEST(Crc32c, UnalignedWordLoadsEqualTheBitwiseDefinition) {
+  std::array<std::uint8_t, 48> buffer{};
+  for (std::size_t i = 0; i < buffer.size(); ++i) buffer[i] = static_cast<std::uint8_t>(i * 37u + 11u);
+  for (std::size_t offset = 0; offset < 4; ++offset) {
+    for (std::size_t len = 0; len <= 40; ++len) {
+      const auto bytes = std::span<const std::uint8_t>(buffer).subspan(offset, len);
+      EXPECT_EQ(crc32c(bytes), bitwise_crc32c(bytes)) << "offset " << offset << ", length " << len;
+    }
+  }
+  constexpr std::array<std::uint8_t, 9> kCheck{'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  static_assert((crc32c_update(kCrc32cInit, kCheck) ^ kCrc32cXorOut) == kCrc32cCheck);  // compile time
+  EXPECT_EQ(crc32c(kCheck), kCrc32cCheck);
+}
+
 }  // namespace
 }  // namespace ts::link

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -57,6 +59,31 @@ TEST(Frame, EncodesHeaderPayloadCrcThenDelimiter) {
   const Bytes wire = frame_of(h, payload);
   EXPECT_EQ(wire.back(), 0x00);
   for (std::size_t i = 0; i + 1 < wire.size(); ++i) EXPECT_NE(wire[i], 0x00);
+}
+
+// The robot encodes its payloads in place and seals the frame around them (issue 6): the same bytes as
+// encode_raw_frame; too large a payload or too small an output is refused and writes nothing.
+TEST(Frame, SealAroundAPayloadInPlaceEqualsEncodeRawFrame) {
+  const Header h{kProtocolVersion, MessageType::kTelemetryPose, address::robot(0), address::kStation, 77};
+  const Bytes payload{0x10, 0x00, 0xFF, 0x01, 0x80, 0x00, 0x7F};
+  std::array<std::uint8_t, kMaxFrameSize> copied{};
+  const auto n = encode_raw_frame(h, payload, copied);
+  ASSERT_TRUE(n.has_value());
+  std::array<std::uint8_t, kMaxFrameSize> sealed{};
+  std::copy(payload.begin(), payload.end(), sealed.begin() + kHeaderSize);
+  const auto m = seal_raw_frame(h, payload.size(), sealed);
+  ASSERT_EQ(m, n);
+  EXPECT_TRUE(std::equal(copied.begin(), copied.begin() + static_cast<std::ptrdiff_t>(*n), sealed.begin()));
+  const auto parsed = parse_raw_frame(std::span<const std::uint8_t>(sealed).first(*m));
+  ASSERT_EQ(parsed.error, RawFrameError::kNone);
+  EXPECT_EQ(parsed.frame.header, h);
+
+  std::array<std::uint8_t, kMinFrameSize + 6> too_small{};
+  EXPECT_FALSE(seal_raw_frame(h, payload.size(), too_small).has_value());
+  EXPECT_TRUE(std::all_of(too_small.begin(), too_small.end(), [](std::uint8_t b) { return b == 0; }));
+  std::array<std::uint8_t, kMaxFrameSize + 1> big{};
+  EXPECT_FALSE(seal_raw_frame(h, kMaxPayloadSize + 1, big).has_value());
+  EXPECT_TRUE(seal_raw_frame(h, kMaxPayloadSize, big).has_value());
 }
 
 TEST(Frame, PayloadTooLargeIsRejected) {

@@ -4,12 +4,13 @@
 //   2. the radio delivers the payloads whose latency has passed;
 //   3. the bridge ticks;
 //   4. core::RobotBody advances 1 ms with the wheel setpoints in force (the motors);
-//   5. the robot ticks: it reads the encoders taken at the end of that step, updates odometry,
-//      handles frames and, when due, runs the control sample whose setpoints act from step 4 of
-//      the next millisecond on.
+//   5. the robot ticks: it handles frames and, when due, reads the encoders taken at the end of that
+//      step into its odometry and runs the control sample whose setpoints act from step 4 of the next
+//      millisecond on (the odometry also reads them at least every 10 ms between samples).
 //
 // This is the order of core::RobotPlant's inner loop (wheel step, encoder reading, odometry), so with
-// the same profile, seed and commands the robot's odometry equals the plant's.
+// the same profile, seed and commands the robot's odometry at each control sample equals the plant's
+// within the arc approximation of its longer intervals (docs/firmware.md "Odometry rate").
 
 #include "trackstation/firmware/host_system.hpp"
 

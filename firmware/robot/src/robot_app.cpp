@@ -65,6 +65,8 @@ RobotApp::RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDrive
       radio_(radio),
       motors_(motors),
       encoders_(encoders),
+      wheel_radius_m_(static_cast<Real>(config.geometry.wheel_radius_m)),
+      wheel_base_m_(static_cast<Real>(config.geometry.wheel_base_m)),
       heartbeat_(config.failsafe_timeout_ms),
       odometry_(config.geometry, config.counts_per_wheel_rev) {
   // Defaults: the paper's fixed gains (Table 1), Ts, the motor driver's limits.
@@ -103,12 +105,12 @@ bool RobotApp::valid(const link::ParameterValues& p) const {
 
 template <typename Msg>
 void RobotApp::send(const Msg& msg, std::uint8_t destination) {
-  std::array<std::uint8_t, link::kMaxRadioPayload> payload;
-  const auto n = msg.encode(payload);
+  // The payload is encoded in place (at most kMaxRadioPayload bytes: the frame fits one radio payload),
+  // then the header and CRC around it.
   std::array<std::uint8_t, link::kRadioPayloadSize> raw;
+  const auto n = msg.encode(std::span<std::uint8_t>(raw).subspan(link::kHeaderSize, link::kMaxRadioPayload));
   const link::Header header{link::kProtocolVersion, Msg::kType, address(), destination, sequence_};
-  const auto size = n ? link::encode_raw_frame(header, std::span<const std::uint8_t>(payload).first(*n), raw)
-                      : std::nullopt;
+  const auto size = n ? link::seal_raw_frame(header, *n, raw) : std::nullopt;
   if (!size) {
     ++counters_.send_failures;
     return;
@@ -160,23 +162,9 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
   if (!said_hello_) {
     said_hello_ = true;
     last_heartbeat_sent_ms_ = now_ms;
+    update_odometry(now_ms);  // the encoders' starting counts
     send_hello(link::address::kStation);
   }
-
-  // Encoders and odometry every millisecond, exactly as core::RobotPlant's inner loop.
-  const hal::EncoderCounts counts = encoders_.read();
-  if (!have_counts_) {
-    last_counts_ = counts;
-    have_counts_ = true;
-  }
-  const auto dl = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.left) -
-                                            static_cast<std::uint32_t>(last_counts_.left));
-  const auto dr = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.right) -
-                                            static_cast<std::uint32_t>(last_counts_.right));
-  last_counts_ = counts;
-  odometry_.update(static_cast<Real>(dl), static_cast<Real>(dr));
-  interval_left_counts_ += dl;
-  interval_right_counts_ += dr;
 
   // Received frames (bounded per tick).
   std::array<std::uint8_t, hal::kRadioMaxPayload> buffer;
@@ -191,13 +179,19 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
     on_frame(parsed.frame, now_ms);
   }
 
-  check_safety(now_ms);
+  // Safety every millisecond; the common case (nothing to act on) decided here without a call.
+  const bool motor_fault = state_ != link::RobotState::kFault && motors_.fault();
+  if (motor_fault || estop_pending_ || (state_ == link::RobotState::kRunning && heartbeat_.expired(now_ms)))
+    check_safety(now_ms, motor_fault);
   if (ramping_) ramp_step();
 
   if ((state_ == link::RobotState::kRunning || stopping_) &&
       static_cast<std::int32_t>(now_ms - next_sample_ms_) >= 0) {
+    update_odometry(now_ms);  // the counts up to this millisecond, for the sample
     control_sample();
     next_sample_ms_ += sample_time_ms_;
+  } else if (now_ms - last_odometry_ms_ >= kOdometryPeriodMs) {
+    update_odometry(now_ms);
   }
 
   if (now_ms - last_heartbeat_sent_ms_ >= kHeartbeatPeriodMs) {
@@ -206,8 +200,31 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
   }
 }
 
-void RobotApp::check_safety(std::uint32_t now_ms) {
-  if (state_ != link::RobotState::kFault && motors_.fault()) {
+void RobotApp::update_odometry(std::uint32_t now_ms) {
+  // The counters accumulate between reads (the board's FTM counts in hardware, its 16-bit register is
+  // extended at each read: < 2^15 counts between reads, 716 per 10 ms at the profile's top speed), so
+  // one read covers every millisecond since the last.
+  const hal::EncoderCounts counts = encoders_.read();
+  if (!have_counts_) {
+    last_counts_ = counts;
+    have_counts_ = true;
+  }
+  const auto dl = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.left) -
+                                            static_cast<std::uint32_t>(last_counts_.left));
+  const auto dr = static_cast<std::int32_t>(static_cast<std::uint32_t>(counts.right) -
+                                            static_cast<std::uint32_t>(last_counts_.right));
+  last_counts_ = counts;
+  last_odometry_ms_ = now_ms;
+  if (dl == 0 && dr == 0) return;  // at rest: nothing to integrate
+  // One exact arc over the counts since the last update (Eq. 6 with the wheel speeds taken constant over
+  // the interval, docs/firmware.md "Odometry rate").
+  odometry_.update(static_cast<Real>(dl), static_cast<Real>(dr));
+  interval_left_counts_ += dl;
+  interval_right_counts_ += dr;
+}
+
+void RobotApp::check_safety(std::uint32_t now_ms, bool motor_fault) {
+  if (motor_fault) {
     set_setpoints(0, 0);
     ramping_ = stopping_ = estop_pending_ = false;
     transition(link::RobotState::kFault, link::fault::kMotorDriver);
@@ -230,7 +247,7 @@ void RobotApp::check_safety(std::uint32_t now_ms) {
 
 void RobotApp::ramp_step() {
   // The setpoints to rest within the acceleration limit, one millisecond at a time.
-  const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
+  const Real r = wheel_radius_m_;
   const Real accel_mps2 = static_cast<Real>(params_.max_wheel_accel_mmps2) / Real(1000);
   const Real step_radps = accel_mps2 / r * Real(0.001);
   set_setpoints(move_towards_zero(setpoint_left_, step_radps),
@@ -354,6 +371,7 @@ void RobotApp::on_start(const link::StartRun& start, std::uint32_t now_ms) {
     report_status(link::fault::kInvalidParameters);
     return;
   }
+  update_odometry(now_ms);  // the counts before the start are not the run's
   odometry_.reset(core::PoseT<Real>{start.initial_x_m, start.initial_y_m, start.initial_theta_rad});
   heartbeat_.on_heartbeat(now_ms);  // a Start proves the station is alive; heartbeats must follow
   interval_left_counts_ = interval_right_counts_ = 0;
@@ -401,10 +419,10 @@ void RobotApp::control_sample() {
 
   if (state_ != link::RobotState::kRunning) {
     // Stopping after an abort: report the ramp until the wheels are at rest.
-    const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
+    const Real r = wheel_radius_m_;
     const auto body =
         core::body_from_wheel_speeds(core::WheelSpeedsT<Real>{setpoint_left_ * r, setpoint_right_ * r},
-                                     static_cast<Real>(config_.geometry.wheel_base_m));  // Eqs. 3-4
+                                     wheel_base_m_);  // Eqs. 3-4
     t.v_cmd_mps = body.v_mps;
     t.omega_cmd_radps = body.omega_radps;
     t.flags = stop_flags_;
@@ -439,9 +457,8 @@ void RobotApp::control_sample() {
   const bool last = k + 1 >= n;
   if (!last) {
     // Eqs. 1-2, then rim speed to wheel angular speed, limited to the parameters' speed limit.
-    const Real r = static_cast<Real>(config_.geometry.wheel_radius_m);
-    const auto wheels =
-        core::wheel_speeds_from_body(command, static_cast<Real>(config_.geometry.wheel_base_m));
+    const Real r = wheel_radius_m_;
+    const auto wheels = core::wheel_speeds_from_body(command, wheel_base_m_);
     const Real max_radps = static_cast<Real>(params_.max_wheel_speed_mmps) / Real(1000) / r;
     Real left = wheels.left_mps / r, right = wheels.right_mps / r;
     if (std::abs(left) > max_radps || std::abs(right) > max_radps)

@@ -1,5 +1,8 @@
 #include "trackstation/link/cobs.hpp"
 
+#include <bit>
+#include <cstring>
+
 namespace ts::link {
 
 // Each block is a code byte c (1..255) followed by c-1 non-zero data bytes. A block with c < 255
@@ -16,8 +19,27 @@ std::optional<std::size_t> cobs_encode(std::span<const std::uint8_t> in, std::sp
     std::uint8_t* w = code + 1;
     const std::uint8_t* p = in.data();
     const std::uint8_t* const end = p + in.size();
-#pragma GCC unroll 4
-    while (p != end) {
+    if constexpr (std::endian::native == std::endian::little) {
+      // Four bytes per step: copied as one (unaligned) word, then each zero byte among them, lowest
+      // address first, becomes the code of the block it closes. The zero mask is exact (0x80 in each
+      // zero byte and nowhere else: (b & 0x7F) + 0x7F carries into bit 7 exactly when the low seven
+      // bits are not all zero, and never into the next byte), so no byte is misread.
+      while (end - p >= 4) {
+        std::uint32_t v;
+        std::memcpy(&v, p, sizeof v);
+        std::memcpy(w, &v, sizeof v);
+        std::uint32_t zeros = ~(((v & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | v | 0x7F7F7F7Fu);
+        while (zeros != 0) {
+          std::uint8_t* const z = w + (std::countr_zero(zeros) >> 3);
+          *code = static_cast<std::uint8_t>(z - code);
+          code = z;
+          zeros &= zeros - 1;
+        }
+        p += 4;
+        w += 4;
+      }
+    }
+    while (p != end) {  // the last 0-3 bytes (all of them on a big-endian target)
       const std::uint8_t b = *p++;
       *w = b;
       if (b == 0) [[unlikely]] {

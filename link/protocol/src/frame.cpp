@@ -7,24 +7,31 @@
 
 namespace ts::link {
 
-std::optional<std::size_t> encode_raw_frame(const Header& header, std::span<const std::uint8_t> payload,
-                                            std::span<std::uint8_t> out) {
-  if (payload.size() > kMaxPayloadSize) return std::nullopt;
-  const std::size_t n = kHeaderSize + payload.size() + kCrcSize;
+std::optional<std::size_t> seal_raw_frame(const Header& header, std::size_t payload_size,
+                                          std::span<std::uint8_t> out) {
+  if (payload_size > kMaxPayloadSize) return std::nullopt;
+  const std::size_t n = kHeaderSize + payload_size + kCrcSize;
   if (out.size() < n) return std::nullopt;
-  // The size is checked above: the bytes go in directly (one memcpy for the payload), no per-byte checks.
+  // The size is checked above: the bytes go in directly, no per-byte checks.
   std::uint8_t* const o = out.data();
   o[0] = header.version;
   o[1] = static_cast<std::uint8_t>(header.type);
   o[2] = header.source;
   o[3] = header.destination;
   o[4] = header.sequence;
-  if (!payload.empty()) std::memcpy(o + kHeaderSize, payload.data(), payload.size());
-  const std::uint32_t crc = crc32c(out.first(kHeaderSize + payload.size()));
-  std::uint8_t* const c = o + kHeaderSize + payload.size();
+  const std::uint32_t crc = crc32c(out.first(kHeaderSize + payload_size));
+  std::uint8_t* const c = o + kHeaderSize + payload_size;
   for (std::size_t i = 0; i < kCrcSize; ++i)
     c[i] = static_cast<std::uint8_t>(crc >> (8 * i));  // little-endian
   return n;
+}
+
+std::optional<std::size_t> encode_raw_frame(const Header& header, std::span<const std::uint8_t> payload,
+                                            std::span<std::uint8_t> out) {
+  if (payload.size() > kMaxPayloadSize || out.size() < kHeaderSize + payload.size() + kCrcSize)
+    return std::nullopt;
+  if (!payload.empty()) std::memcpy(out.data() + kHeaderSize, payload.data(), payload.size());
+  return seal_raw_frame(header, payload.size(), out);
 }
 
 std::optional<std::size_t> encode_frame(const Header& header, std::span<const std::uint8_t> payload,

@@ -8,7 +8,8 @@
 //   1. the radio delivers the payloads whose latency has passed (UART0 bytes arrive by interrupt);
 //   2. BridgeApp::tick_1ms;
 //   3. RobotBody::step with the wheel setpoints in force (1 ms);
-//   4. RobotApp::tick_1ms: encoders read at the end of step 3, odometry, frames, control sample.
+//   4. RobotApp::tick_1ms: frames, control sample (encoders read at the end of step 3 into the
+//      odometry first; also every 10 ms between samples).
 //
 // Context: constructed once in main() and stepped from the main loop; no heap, no exceptions.
 

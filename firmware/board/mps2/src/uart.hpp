@@ -57,11 +57,19 @@ class SpscByteRing {
     head_ = head + static_cast<std::uint32_t>(n);
     return n;
   }
-  /// Consumer side, many bytes: up to out.size() (at most two memcpy, one index update).
+  /// Consumer side, many bytes: up to out.size() (at most two memcpy, one index update). An empty ring,
+  /// the main loop's common case, returns before any copy is set up (the copy is out of line).
   std::size_t pop(std::span<std::uint8_t> out) {
     const std::uint32_t tail = tail_;
-    const std::size_t n = std::min<std::size_t>(out.size(), head_ - tail);
-    if (n == 0) return 0;
+    const std::uint32_t waiting = head_ - tail;
+    if (waiting == 0 || out.empty()) return 0;
+    return pop_waiting(out, tail, waiting);
+  }
+
+ private:
+  [[gnu::noinline]] std::size_t pop_waiting(std::span<std::uint8_t> out, std::uint32_t tail,
+                                            std::uint32_t waiting) {
+    const std::size_t n = std::min<std::size_t>(out.size(), waiting);
     const std::size_t at = tail & (N - 1);
     const std::size_t first = std::min(n, N - at);
     std::memcpy(out.data(), data_.data() + at, first);
@@ -71,7 +79,6 @@ class SpscByteRing {
     return n;
   }
 
- private:
   std::array<std::uint8_t, N> data_{};
   volatile std::uint32_t head_ = 0;  // bytes pushed (producer's)
   volatile std::uint32_t tail_ = 0;  // bytes popped (consumer's)

@@ -2,8 +2,8 @@
 // The robot application (paper Section II: the K64F on the robot): trajectory upload receiver,
 // parameters, the tracking control loop at Ts with the law the parameters select (linear, nonlinear,
 // kanayama, periodic or pure-pursuit from core, single precision; docs/controllers.md), odometry
-// from the encoders at 1 ms with core::OdometryF (float, compensated), telemetry, heartbeat and failsafe, the
-// robot state machine (docs/firmware.md).
+// from the encoders with core::OdometryF (float, compensated) at every control sample and at least every
+// kOdometryPeriodMs, telemetry, heartbeat and failsafe, the robot state machine (docs/firmware.md).
 //
 //   idle --upload complete--> loaded --StartRun(hash)--> running --last sample--> finished
 //     ^                         ^                          |  Stop / EmergencyStop / heartbeat lost
@@ -34,6 +34,9 @@ inline constexpr std::uint8_t kFirmwareMinor = 1;
 inline constexpr std::uint8_t kFirmwarePatch = 0;
 /// Heartbeat period of the robot (5 Hz).
 inline constexpr std::uint32_t kHeartbeatPeriodMs = 200;
+/// The odometry integrates the encoder counts at every control sample and at least this often [ms]
+/// (docs/firmware.md "Odometry rate"): one exact arc per interval.
+inline constexpr std::uint32_t kOdometryPeriodMs = 10;
 /// Below this measured rim speed [m/s] on both wheels a stopping robot counts as at rest.
 inline constexpr float kRestSpeedMps = 0.001f;
 
@@ -64,14 +67,16 @@ class RobotApp {
   RobotApp(const RobotApp&) = delete;
   RobotApp& operator=(const RobotApp&) = delete;
 
-  /// One millisecond: encoders + odometry, received frames, safety, failsafe ramp, the control
-  /// sample when due (every Ts from the start of the run), the 5 Hz heartbeat.
+  /// One millisecond: received frames, safety, failsafe ramp, the control sample when due (every Ts
+  /// from the start of the run; the encoders and odometry first), the encoders and odometry when
+  /// kOdometryPeriodMs have passed without a sample, the 5 Hz heartbeat.
   void tick_1ms(std::uint32_t now_ms);
 
   link::RobotState state() const { return state_; }
   std::uint16_t faults() const { return faults_; }
   const link::ParameterValues& parameters() const { return params_; }
-  /// The odometry's pose (single precision, compensated: core::OdometryF).
+  /// The odometry's pose (single precision, compensated: core::OdometryF) as of its last update: the
+  /// last control sample or at most kOdometryPeriodMs - 1 ms ago.
   const core::PoseT<float>& odometry_pose() const { return odometry_.pose(); }
   const RobotCounters& counters() const { return counters_; }
   /// The wheel setpoints last sent to the motor driver [rad/s].
@@ -85,7 +90,11 @@ class RobotApp {
  private:
   void on_frame(const link::FrameView& frame, std::uint32_t now_ms);
   void on_start(const link::StartRun& start, std::uint32_t now_ms);
-  void check_safety(std::uint32_t now_ms);
+  /// Reads the encoders and integrates their counts since the last read into the odometry.
+  void update_odometry(std::uint32_t now_ms);
+  /// Acts on a motor fault (motor_fault: the driver reports one, not yet acted on), a lost heartbeat
+  /// while running, a pending emergency stop when not running. tick_1ms calls it only when one may apply.
+  void check_safety(std::uint32_t now_ms, bool motor_fault);
   void ramp_step();
   void control_sample();
   void send_telemetry(const link::TelemetrySample& sample);
@@ -103,6 +112,7 @@ class RobotApp {
   hal::Radio& radio_;
   hal::MotorDriver& motors_;
   hal::Encoders& encoders_;
+  float wheel_radius_m_, wheel_base_m_;  // r and L of config_.geometry in the control path's precision
 
   link::UploadReceiver upload_;
   link::HeartbeatMonitor heartbeat_;
@@ -120,6 +130,7 @@ class RobotApp {
   // Encoders.
   hal::EncoderCounts last_counts_{};
   bool have_counts_ = false;
+  std::uint32_t last_odometry_ms_ = 0;  // when update_odometry() last read the encoders
   std::int64_t interval_left_counts_ = 0, interval_right_counts_ = 0;  // since the last control sample
 
   // The run.

@@ -11,9 +11,12 @@
 // step, Kounavis & Berry 2008); no heap, no exceptions.
 
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
+#include <type_traits>
 
 namespace ts::link {
 
@@ -44,6 +47,18 @@ constexpr std::array<std::array<std::uint32_t, 256>, 4> make_crc32c_slices() {
   return slices;
 }
 inline constexpr std::array<std::array<std::uint32_t, 256>, 4> kCrc32cSlices = make_crc32c_slices();
+
+/// Four bytes as a little-endian word: one (unaligned) load where the target is little-endian (the
+/// Cortex-M4 and x86 load unaligned words), byte by byte at compile time and on big-endian targets.
+constexpr std::uint32_t load_le32(const std::uint8_t* p) {
+  if (!std::is_constant_evaluated() && std::endian::native == std::endian::little) {
+    std::uint32_t v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
 }  // namespace detail
 
 inline constexpr std::uint32_t kCrc32cInit = 0xFFFFFFFFu;
@@ -55,9 +70,7 @@ constexpr std::uint32_t crc32c_update(std::uint32_t state, std::span<const std::
   const auto& t = detail::kCrc32cSlices;
   std::size_t i = 0;
   for (; i + 4 <= bytes.size(); i += 4) {
-    state ^= static_cast<std::uint32_t>(bytes[i]) | (static_cast<std::uint32_t>(bytes[i + 1]) << 8) |
-             (static_cast<std::uint32_t>(bytes[i + 2]) << 16) |
-             (static_cast<std::uint32_t>(bytes[i + 3]) << 24);
+    state ^= detail::load_le32(bytes.data() + i);
     state =
         t[3][state & 0xFFu] ^ t[2][(state >> 8) & 0xFFu] ^ t[1][(state >> 16) & 0xFFu] ^ t[0][state >> 24];
   }

@@ -78,6 +78,13 @@ struct Header {
 std::optional<std::size_t> encode_raw_frame(const Header& header, std::span<const std::uint8_t> payload,
                                             std::span<std::uint8_t> out);
 
+/// The same raw frame around a payload already in place: the caller wrote payload_size bytes at
+/// out[kHeaderSize...] (e.g. a message's encode() into out.subspan(kHeaderSize)); this writes the header
+/// in front and the CRC behind, copying nothing. nullopt if it does not fit or the payload exceeds
+/// kMaxPayloadSize (out is then unchanged).
+std::optional<std::size_t> seal_raw_frame(const Header& header, std::size_t payload_size,
+                                          std::span<std::uint8_t> out);
+
 /// Writes COBS(raw frame) followed by the 0x00 delimiter into `out`: the bytes to put on the serial line.
 std::optional<std::size_t> encode_frame(const Header& header, std::span<const std::uint8_t> payload,
                                         std::span<std::uint8_t> out);

@@ -1,7 +1,8 @@
 #pragma once
 // HAL: the two wheel encoders (quadrature counters on the motor shafts).
 //
-// Context: the main loop only (the robot's 1 ms tick samples them once per tick). Non-blocking.
+// Context: the main loop only (the robot's tick reads them at each control sample and at least every
+// 10 ms: the counts accumulate in between). Non-blocking.
 
 #include <cstdint>
 
