@@ -22,7 +22,7 @@ Calls are reconstructed from the trace: a BL/BLX opens a frame for its target, r
 address closes it (tail calls stay in their caller's frame). "Inclusive" counts everything executed in
 the frame, callees included.
 
-The K64F drivers (UART0 and nRF24 interrupt handlers, the polled SPI, the CE pulse's busy-wait) do not
+The K64F drivers (UART0's interrupt handlers; the nRF24's interrupt handlers and main-loop calls) do not
 run in the scenario. With --console (the image's output, with its traffic line) and --driver-costs
 (scripts/k64f_driver_costs.json: hand-priced paths, each with where it came from), their cost is added as
 a separate estimate: the priced paths times the events of the traced second. It is not traced and not
@@ -438,36 +438,40 @@ def driver_estimate(traffic, costs, budget):
     w_rb = payload_bytes(traffic["uart_bytes_to_station"], traffic["payloads_robot_to_bridge"])
     w_br = payload_bytes(traffic["uart_bytes_from_station"], traffic["payloads_bridge_to_robot"])
 
-    def send(n, w):  # the service pended by send() and the TX_DS service: two interrupts
-        spi = n * (radio["tx_spi_bytes_fixed"] + w) * radio["spi_byte_cycles"]
-        return {"spi": spi, "ce_pulse": n * radio["ce_pulse_cycles"],
-                "handlers": n * 2 * (radio["service_cycles"] + exc)}
+    # nRF24 (eDMA SPI, interrupt per batch): the handlers' paths per payload sent and received, the main
+    # loop's send()/receive() per payload and byte, and the per-tick receive()/poll() of each application.
+    def send(n, w):
+        return {"handlers": n * (radio["tx_handler_cycles"] + radio["tx_interrupts"] * exc),
+                "main_loop": n * (radio["send_cycles_fixed"] + radio["send_cycles_per_byte"] * w)}
 
-    def receive(n, w):  # the RX_DR service: one interrupt
-        spi = n * (radio["rx_spi_bytes_fixed"] + w) * radio["spi_byte_cycles"]
-        return {"spi": spi, "ce_pulse": 0.0, "handlers": n * (radio["service_cycles"] + exc)}
+    def receive(n, w):
+        return {"handlers": n * (radio["rx_handler_cycles"] + radio["rx_interrupts"] * exc),
+                "main_loop": n * (radio["receive_cycles_fixed"] + radio["receive_cycles_per_byte"] * w)}
 
     def add(a, b):
         return {k: a[k] + b[k] for k in a}
 
+    ticks = {"handlers": 0.0, "main_loop": traffic["run_ms"] * radio["tick_cycles"]}
     n_rb, n_br = traffic["payloads_robot_to_bridge"], traffic["payloads_bridge_to_robot"]
-    nrf_robot = add(send(n_rb, w_rb), receive(n_br, w_br))
-    nrf_bridge = add(send(n_br, w_br), receive(n_rb, w_rb))
+    nrf_robot = add(add(send(n_rb, w_rb), receive(n_br, w_br)), ticks)
+    nrf_bridge = add(add(send(n_br, w_br), receive(n_rb, w_rb)), ticks)
     uart_bridge = (traffic["uart_bytes_to_station"] * (uart["tx_byte_cycles"] + exc)
                    + traffic["uart_bytes_from_station"] * (uart["rx_byte_cycles"] + exc)
                    + traffic["payloads_robot_to_bridge"] * (uart["tx_empty_cycles"] + exc))
     out = {"traffic": traffic, "payload_bytes_mean_robot_to_bridge": w_rb, "payload_bytes_mean_bridge_to_robot": w_br}
     traced = {"robot": budget["robot_cycles_per_s"], "bridge": budget["bridge_cycles_per_s"]}
-    parts = {"robot": {"nrf24_spi": nrf_robot["spi"], "nrf24_ce_pulse": nrf_robot["ce_pulse"],
-                       "nrf24_handlers": nrf_robot["handlers"], "uart0_handlers": 0.0},
-             "bridge": {"nrf24_spi": nrf_bridge["spi"], "nrf24_ce_pulse": nrf_bridge["ce_pulse"],
-                        "nrf24_handlers": nrf_bridge["handlers"], "uart0_handlers": float(uart_bridge)}}
+    parts = {"robot": {"nrf24_handlers": nrf_robot["handlers"], "nrf24_main_loop": nrf_robot["main_loop"],
+                       "uart0_handlers": 0.0},
+             "bridge": {"nrf24_handlers": nrf_bridge["handlers"], "nrf24_main_loop": nrf_bridge["main_loop"],
+                        "uart0_handlers": float(uart_bridge)}}
     for app in ("robot", "bridge"):
         p = {k: v / seconds for k, v in parts[app].items()}
         drivers = sum(p.values())
         out[app] = {"driver_cycles_per_s": drivers, "driver_parts_cycles_per_s": p,
                     "driver_percent_of_120MHz": 100.0 * drivers / 120e6,
                     "with_drivers_percent_of_120MHz": 100.0 * (traced[app] + drivers) / 120e6}
+    nrf24 = sum(parts[app][k] for app in parts for k in ("nrf24_handlers", "nrf24_main_loop")) / seconds
+    out["both_nrf24_percent_of_120MHz"] = 100.0 * nrf24 / 120e6
     drivers = out["robot"]["driver_cycles_per_s"] + out["bridge"]["driver_cycles_per_s"]
     out["both_driver_percent_of_120MHz"] = 100.0 * drivers / 120e6
     out["both_with_drivers_percent_of_120MHz"] = 100.0 * (traced["robot"] + traced["bridge"] + drivers) / 120e6
@@ -499,19 +503,22 @@ def markdown(result):
     d = result.get("k64f_drivers_estimated")
     if d:
         lines.append("")
-        lines.append("| application | work (traced) | K64F drivers (ISRs, polled SPI, CE delay), estimated | "
-                     "of that SPI / CE delay / nRF24 ISRs / UART0 ISRs | total with drivers (estimated) |")
+        lines.append("| application | work (traced) | K64F drivers, estimated | "
+                     "of that nRF24 ISRs / nRF24 main-loop calls / UART0 ISRs | total with drivers (estimated) |")
         lines.append("| --- | --- | --- | --- | --- |")
         for app in ("robot", "bridge"):
             a, p = d[app], d[app]["driver_parts_cycles_per_s"]
-            lines.append("| %s | %.2f %% | %.0f cycles/s (%.2f %%) | %.2f / %.2f / %.2f / %.2f %% | %.2f %% |"
+            lines.append("| %s | %.2f %% | %.0f cycles/s (%.2f %%) | %.3f / %.3f / %.3f %% | %.2f %% |"
                          % (app, b[app + "_percent_of_120MHz"], a["driver_cycles_per_s"], a["driver_percent_of_120MHz"],
-                            p["nrf24_spi"] / 1.2e6, p["nrf24_ce_pulse"] / 1.2e6, p["nrf24_handlers"] / 1.2e6,
+                            p["nrf24_handlers"] / 1.2e6, p["nrf24_main_loop"] / 1.2e6,
                             p["uart0_handlers"] / 1.2e6, a["with_drivers_percent_of_120MHz"]))
         lines.append("| both | %.2f %% | %.2f %% | | %.2f %% |" % (b["both_percent_of_120MHz"],
                                                                d["both_driver_percent_of_120MHz"],
                                                                d["both_with_drivers_percent_of_120MHz"]))
         t = d["traffic"]
+        lines.append("")
+        lines.append("Of the drivers, the nRF24 radio path (both applications, handlers and main-loop calls): %.3f %% of 120 MHz"
+                     % d["both_nrf24_percent_of_120MHz"])
         lines.append("")
         lines.append("Driver events in the %d ms (the image's count): UART %d bytes to the station, %d from it; "
                      "radio %d payloads robot->bridge (mean %.1f bytes), %d bridge->robot (mean %.1f bytes); "

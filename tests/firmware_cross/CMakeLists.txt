@@ -5,6 +5,16 @@ target_link_libraries(ts_k64f_arithmetic_tests PRIVATE GTest::gtest_main)
 ts_set_warnings(ts_k64f_arithmetic_tests)
 gtest_discover_tests(ts_k64f_arithmetic_tests DISCOVERY_TIMEOUT 60)
 
+# The FRDM-K64F nRF24L01+ driver's portable part (command sequencing, queues, counters) against a model of
+# the chip, on the host (always).
+add_executable(ts_nrf24_sequencer_tests nrf24_sequencer_test.cpp
+               ${PROJECT_SOURCE_DIR}/firmware/board/k64f/src/nrf24_sequencer.cpp)
+target_include_directories(ts_nrf24_sequencer_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/board/k64f/include
+                                                            ${PROJECT_SOURCE_DIR}/firmware/hal/include)
+target_link_libraries(ts_nrf24_sequencer_tests PRIVATE GTest::gtest_main)
+ts_set_warnings(ts_nrf24_sequencer_tests)
+gtest_discover_tests(ts_nrf24_sequencer_tests DISCOVERY_TIMEOUT 60)
+
 # Checks of the firmware images the cross build makes (firmware/cross/superbuild.cmake): one ctest
 # test per image (no heap, no double maths in the control step, fits the board) and one that the
 # no-heap link rule really stops a link. Only when the cross build is part of this build.

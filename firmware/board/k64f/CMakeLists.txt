@@ -6,6 +6,7 @@ add_library(ts_fw_k64f STATIC
   src/pit_clock.cpp
   src/uart0_serial.cpp
   src/spi.cpp
+  src/nrf24_sequencer.cpp
   src/nrf24_radio.cpp
   src/ftm_encoders.cpp
   src/ftm_motor_driver.cpp

@@ -1,30 +1,65 @@
 #include "trackstation/firmware/k64f/spi.hpp"
 
+#include "trackstation/firmware/k64f/nrf24_sequencer.hpp"
 #include "trackstation/firmware/k64f/registers.hpp"
 
 namespace ts::firmware::k64f {
 
 using namespace reg;
 
+// The sequencer builds its frames in the PUSHR layout this engine writes unchanged.
+static_assert(spi_frame::kKeepSelected == spi_dma::kPushrCont && spi_frame::kSelect == spi_dma::kPushrPcs0);
+
 void Spi::start() {
-  r32(sim::kScgc6) |= clock_gate_;
-  // Halted while configuring; all PCS inactive-low (unused: CSN is a GPIO).
-  r32(base_ + spi::kMcr) = spi::kMcrMstr | spi::kMcrClrTxf | spi::kMcrClrRxf | spi::kMcrHalt;
-  r32(base_ + spi::kCtar0) = spi::ctar_fmsz(8) | spi::ctar_pbr(0) | spi::ctar_br(1);
+  r32(sim::kScgc6) |= clock_gate_ | dma::kSimScgc6Dmamux;
+  r32(dma::kSimScgc7) |= dma::kSimScgc7Dma;
+
+  // Halted while configuring, FIFOs cleared, PCS0 inactive high.
+  r32(base_ + spi::kMcr) =
+      spi::kMcrMstr | spi_dma::kMcrPcsisPcs0 | spi::kMcrClrTxf | spi::kMcrClrRxf | spi::kMcrHalt;
+  r32(base_ + spi::kCtar0) = spi::ctar_fmsz(8) | spi::ctar_pbr(1) | spi::ctar_br(0) | spi_dma::ctar_cssck(0) |
+                             spi_dma::ctar_asc(0) | spi_dma::ctar_dt(1);
   r32(base_ + spi::kSr) =
       spi::kSrTcf | spi::kSrEoqf | spi::kSrTfuf | spi::kSrTfff | spi::kSrRfof | spi::kSrRfdf;
-  r32(base_ + spi::kMcr) = spi::kMcrMstr;  // HALT = 0: running
+  r32(base_ + spi_dma::kRser) = spi_dma::kRserRfdfRe | spi_dma::kRserRfdfDirs;
+
+  // Receive channel: POPR -> memory, 4 bytes per request, the destination set per batch.
+  const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
+  r32(rx + dma::kTcdSaddr) = base_ + spi::kPopr;
+  r16(rx + dma::kTcdSoff) = 0;
+  r16(rx + dma::kTcdAttr) = dma::kAttr32Bit;
+  r32(rx + dma::kTcdNbytes) = 4;
+  r32(rx + dma::kTcdSlast) = 0;
+  r16(rx + dma::kTcdDoff) = 4;
+  r32(rx + dma::kTcdDlastsga) = 0;
+  r16(rx + dma::kTcdCsr) = dma::kCsrIntmajor | dma::kCsrDreq;
+  // Transmit channel: memory -> PUSHR, started only by the receive channel's link (no DMAMUX source).
+  const std::uintptr_t tx = dma::tcd(dma_.tx_channel);
+  r16(tx + dma::kTcdSoff) = 4;
+  r16(tx + dma::kTcdAttr) = dma::kAttr32Bit;
+  r32(tx + dma::kTcdNbytes) = 4;
+  r32(tx + dma::kTcdSlast) = 0;
+  r32(tx + dma::kTcdDaddr) = base_ + spi::kPushr;
+  r16(tx + dma::kTcdDoff) = 0;
+  r32(tx + dma::kTcdDlastsga) = 0;
+  r16(tx + dma::kTcdCsr) = 0;
+
+  r8(dmamux::chcfg(dma_.rx_channel)) = 0;
+  r8(dmamux::chcfg(dma_.tx_channel)) = 0;
+  r8(dmamux::chcfg(dma_.rx_channel)) = static_cast<std::uint8_t>(dmamux::kChcfgEnbl | dma_.request_source);
+
+  r32(base_ + spi::kMcr) = spi::kMcrMstr | spi_dma::kMcrPcsisPcs0;  // HALT = 0: running
 }
 
-std::uint8_t Spi::transfer(std::uint8_t out) {
-  while ((r32(base_ + spi::kSr) & spi::kSrTfff) == 0) {
+void Spi::transfer_blocking(const std::uint32_t* out, std::uint32_t* in, std::size_t frames) {
+  begin(out, in, frames);
+  while ((r16(dma::tcd(dma_.rx_channel) + dma::kTcdCsr) & dma::kCsrDone) == 0) {
   }
-  r32(base_ + spi::kPushr) = out;  // CTAS = 0 (CTAR0), no PCS asserted
-  while ((r32(base_ + spi::kSr) & spi::kSrRfdf) == 0) {
-  }
-  const auto in = static_cast<std::uint8_t>(r32(base_ + spi::kPopr) & 0xFFu);
-  r32(base_ + spi::kSr) = spi::kSrRfdf | spi::kSrTcf;  // write 1 to clear
-  return in;
+  acknowledge();
+}
+
+unsigned Spi::completion_irq() const {
+  return dma::irq_channel(dma_.rx_channel);
 }
 
 }  // namespace ts::firmware::k64f

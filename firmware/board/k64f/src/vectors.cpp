@@ -30,6 +30,7 @@ TS_K64F_WEAK_HANDLER(SVC_Handler);
 TS_K64F_WEAK_HANDLER(DebugMon_Handler);
 TS_K64F_WEAK_HANDLER(PendSV_Handler);
 TS_K64F_WEAK_HANDLER(SysTick_Handler);
+TS_K64F_WEAK_HANDLER(DMA0_IRQHandler);
 TS_K64F_WEAK_HANDLER(UART0_RX_TX_IRQHandler);
 TS_K64F_WEAK_HANDLER(UART0_ERR_IRQHandler);
 TS_K64F_WEAK_HANDLER(PIT0_IRQHandler);
@@ -41,6 +42,7 @@ namespace {
 
 using Vector = void (*)();
 namespace irq = ts::firmware::k64f::reg::irq;
+namespace dma = ts::firmware::k64f::reg::dma;
 
 constexpr unsigned kCoreVectors = 16;
 constexpr unsigned kVectors = kCoreVectors + irq::kCount;
@@ -66,6 +68,7 @@ constexpr VectorTable make_table() {
   t.vectors[12] = nullptr;  // reserved
   t.vectors[13] = PendSV_Handler;
   t.vectors[14] = SysTick_Handler;
+  t.vectors[kCoreVectors - 1 + dma::irq_channel(0)] = DMA0_IRQHandler;
   t.vectors[kCoreVectors - 1 + irq::kUart0RxTx] = UART0_RX_TX_IRQHandler;
   t.vectors[kCoreVectors - 1 + irq::kUart0Err] = UART0_ERR_IRQHandler;
   t.vectors[kCoreVectors - 1 + irq::kPit0] = PIT0_IRQHandler;

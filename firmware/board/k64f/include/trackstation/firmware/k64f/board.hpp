@@ -1,7 +1,9 @@
 #pragma once
 // The FRDM-K64F board as both images use it: the nRF24L01+ on the RF/Wi-Fi header J6 (SPI1, ALT7:
-// J6[5] PTD5 SCK, J6[6] PTD6 MOSI, J6[7] PTD7 MISO; as GPIOs: J6[4] PTD4 CSN, J6[3] PTB20 CE,
-// J6[8] PTC18 IRQ; pin labels from the FRDM-K64F schematic as NXP's board files name them), and the
+// J6[4] PTD4 CSN as SPI1_PCS0, J6[5] PTD5 SCK, J6[6] PTD6 MOSI, J6[7] PTD7 MISO; as GPIOs: J6[3] PTB20 CE,
+// J6[8] PTC18 IRQ; pin labels from the FRDM-K64F schematic as NXP's board files name them; PTD4's ALT7 is
+// SPI1_PCS0 in the K64 data sheet's signal multiplexing table), its SPI on eDMA channels 0 (receive,
+// requested by SPI1 through DMAMUX channel 0) and 1 (transmit, linked), and the
 // main loop that runs an application's tick once per millisecond of the PIT clock.
 //
 // Context: main() only.
@@ -19,17 +21,18 @@ namespace ts::firmware::k64f {
 
 inline constexpr Nrf24Pins kRadioPins{
     .ce = {reg::port::kPortB, reg::gpio::kGpioB, 20},
-    .csn = {reg::port::kPortD, reg::gpio::kGpioD, 4},
     .irq = {reg::port::kPortC, reg::gpio::kGpioC, 18},
 };
 
-/// The radio header's SPI instance.
+/// The radio header's SPI instance. The receive channel is 0: Nrf24Radio's handler is DMA0_IRQHandler.
 inline Spi make_radio_spi() {
-  return Spi{reg::spi::kSpi1, reg::sim::kScgc6Spi1};
+  return Spi{reg::spi::kSpi1, reg::sim::kScgc6Spi1,
+             Spi::Dma{.request_source = reg::dmamux::kSourceSpi1, .rx_channel = 0, .tx_channel = 1}};
 }
 
-/// Configures the SPI1 pins of header J6 (the radio driver configures CE/CSN/IRQ itself).
+/// Configures the SPI1 pins of header J6 (the radio driver configures CE/IRQ itself).
 inline void route_radio_spi_pins() {
+  reg::r32(reg::port::pcr(reg::port::kPortD, 4)) = reg::port::pcr_mux(7) | reg::port::kPcrDse;  // SPI1_PCS0
   reg::r32(reg::port::pcr(reg::port::kPortD, 5)) = reg::port::pcr_mux(7) | reg::port::kPcrDse;  // SPI1_SCK
   reg::r32(reg::port::pcr(reg::port::kPortD, 6)) = reg::port::pcr_mux(7) | reg::port::kPcrDse;  // SPI1_SOUT
   reg::r32(reg::port::pcr(reg::port::kPortD, 7)) = reg::port::pcr_mux(7);                       // SPI1_SIN

@@ -235,6 +235,97 @@ constexpr std::uint32_t kSrRfof = 1u << 19;
 // PUSHR (master): CONT [31], CTAS [30:28], EOQ [27], CTCNT [26], PCS [21:16], TXDATA [15:0].
 }  // namespace spi
 
+// --- DSPI additions for the DMA-driven radio SPI (chapter "Serial Peripheral Interface (SPI)"): the DMA/
+// interrupt request register, chip-select and delay fields. FIFO depth: chapter "Chip Configuration", SPI
+// configuration: SPI0 has 4-entry TX and RX FIFOs, SPI1 and SPI2 1 entry each (the radio keeps one frame in
+// flight, so the depth does not matter to it).
+namespace spi_dma {
+constexpr std::uintptr_t kRser = 0x30;  // DMA/Interrupt Request Select and Enable Register
+// RSER: TCF_RE [31], EOQF_RE [28], TFUF_RE [27], TFFF_RE [25], TFFF_DIRS [24], RFOF_RE [19], RFDF_RE [17],
+// RFDF_DIRS [16] (1: RFDF requests a DMA transfer instead of an interrupt; the DMA's read of POPR
+// acknowledges it, and RFDF clears when the RX FIFO is empty).
+constexpr std::uint32_t kRserRfdfRe = 1u << 17;
+constexpr std::uint32_t kRserRfdfDirs = 1u << 16;
+// MCR PCSIS [21:16]: the inactive level of each PCS; 1 = high (CSN idles high).
+constexpr std::uint32_t kMcrPcsisPcs0 = 1u << 16;
+// CTAR delays (master): tCSC = PCSSCK x CSSCK, tASC = PASC x ASC, tDT = PDT x DT bus clocks; prescaler
+// codes 0..3 = 1, 3, 5, 7; scaler code n = 2^(n+1). PBR codes 0..3 = /2, /3, /5, /7; BR code 0 = /2.
+constexpr std::uint32_t ctar_dt(std::uint32_t code) {
+  return (code & 0xFu) << 4;
+}
+constexpr std::uint32_t ctar_cssck(std::uint32_t code) {
+  return (code & 0xFu) << 12;
+}
+constexpr std::uint32_t ctar_asc(std::uint32_t code) {
+  return (code & 0xFu) << 8;
+}
+// PUSHR (master) command half: CONT keeps the PCS asserted after the frame; PCS [21:16] asserts PCS0.
+constexpr std::uint32_t kPushrCont = 1u << 31;
+constexpr std::uint32_t kPushrPcs0 = 1u << 16;
+}  // namespace spi_dma
+
+// --- Chapter "Direct Memory Access Multiplexer (DMAMUX)". Base 0x4002_1000: CHCFGn (8-bit) at offset n:
+// ENBL [7], TRIG [6] (periodic trigger, channels 0..3), SOURCE [5:0].
+// Request sources: chapter "Chip Configuration", DMA request multiplexer, the "DMA request sources - MUX 0"
+// table: 14 SPI0 receive, 15 SPI0 transmit, 16 SPI1 transmit or receive (one source for both: which of
+// RFDF / TFFF drives it is RSER's choice), 17 SPI2 transmit or receive.
+namespace dmamux {
+constexpr std::uintptr_t kBase = 0x4002'1000;
+constexpr std::uintptr_t chcfg(unsigned channel) {
+  return kBase + channel;
+}
+constexpr std::uint8_t kChcfgEnbl = 1u << 7;
+constexpr std::uint8_t kSourceSpi1 = 16;
+}  // namespace dmamux
+
+// --- Chapter "Enhanced Direct Memory Access (eDMA)". Control registers at 0x4000_8000; the 16 transfer
+// control descriptors (TCDs) at 0x4000_9000 + 32 n.
+namespace dma {
+// Their clock gates (chapter "System Integration Module (SIM)"): SIM_SCGC6 DMAMUX [1], SIM_SCGC7 DMA [1].
+constexpr std::uint32_t kSimScgc6Dmamux = 1u << 1;
+constexpr std::uintptr_t kSimScgc7 = sim::kBase + 0x1040;
+constexpr std::uint32_t kSimScgc7Dma = 1u << 1;
+// Interrupts (chapter "Chip Configuration", interrupt channel assignments): channel n's transfer complete
+// is IRQ n (n = 0..15), the error interrupt IRQ 16.
+constexpr unsigned irq_channel(unsigned channel) {
+  return channel;
+}
+constexpr std::uintptr_t kBase = 0x4000'8000;
+constexpr std::uintptr_t kCr = kBase + 0x00;    // EMLM [7] (0: NBYTES is 32 bits, no minor loop offsets)
+constexpr std::uintptr_t kEs = kBase + 0x04;    // error status
+constexpr std::uintptr_t kSerq = kBase + 0x1B;  // 8-bit: set ERQ (enable the hardware request) of channel n
+constexpr std::uintptr_t kCdne = kBase + 0x1C;  // 8-bit: clear TCDn_CSR[DONE] of channel n
+constexpr std::uintptr_t kCint = kBase + 0x1F;  // 8-bit: clear INT (the interrupt request) of channel n
+constexpr std::uintptr_t tcd(unsigned channel) {
+  return 0x4000'9000 + 32u * channel;
+}
+// TCD word offsets (sizes in bits).
+constexpr std::uintptr_t kTcdSaddr = 0x00;     // 32: source address
+constexpr std::uintptr_t kTcdSoff = 0x04;      // 16: signed source offset per transfer
+constexpr std::uintptr_t kTcdAttr = 0x06;      // 16: SMOD [15:11], SSIZE [10:8], DMOD [7:3], DSIZE [2:0]
+constexpr std::uintptr_t kTcdNbytes = 0x08;    // 32: bytes per minor loop (NBYTES_MLNO)
+constexpr std::uintptr_t kTcdSlast = 0x0C;     // 32: added to SADDR at the major loop's end
+constexpr std::uintptr_t kTcdDaddr = 0x10;     // 32
+constexpr std::uintptr_t kTcdDoff = 0x14;      // 16
+constexpr std::uintptr_t kTcdCiter = 0x16;     // 16: ELINK [15]; ELINK = 1: LINKCH [12:9], CITER [8:0]
+constexpr std::uintptr_t kTcdDlastsga = 0x18;  // 32
+constexpr std::uintptr_t kTcdCsr = 0x1C;    // 16: MAJORLINKCH [11:8], DONE [7], ACTIVE [6], MAJORELINK [5],
+                                            // ESG [4], DREQ [3], INTHALF [2], INTMAJOR [1], START [0]
+constexpr std::uintptr_t kTcdBiter = 0x1E;  // 16: as CITER; loaded into CITER at the major loop's end
+// ATTR SSIZE = DSIZE = 010: 32-bit transfers.
+constexpr std::uint16_t kAttr32Bit = (0x2u << 8) | 0x2u;
+// CITER/BITER ELINK: at the end of each minor loop but the last, START the channel LINKCH (the major
+// loop's last one links through MAJORELINK instead, not used here).
+constexpr std::uint16_t kIterElink = 1u << 15;
+constexpr std::uint16_t iter_linkch(unsigned channel) {
+  return static_cast<std::uint16_t>((channel & 0xFu) << 9);
+}
+constexpr std::uint16_t kIterMaxLinked = 0x1FF;
+constexpr std::uint16_t kCsrDone = 1u << 7;
+constexpr std::uint16_t kCsrDreq = 1u << 3;  // clear ERQ when the major loop ends
+constexpr std::uint16_t kCsrIntmajor = 1u << 1;
+}  // namespace dma
+
 // --- Chapter "FlexTimer Module (FTM)". FTM0 0x4003_8000, FTM1 0x4003_9000, FTM2 0x4003_A000; the
 // "system clock" option of SC[CLKS] is the bus clock on this device (chapter "Clock Distribution").
 namespace ftm {
@@ -309,6 +400,12 @@ static_assert(spi::kSpi1 + spi::kPushr == 0x4002'D034 && spi::kSpi1 + spi::kSr =
 static_assert(ftm::kFtm2 + ftm::kQdctrl == 0x4003'A080 && ftm::kFtm0 + ftm::cnv(2) == 0x4003'8020);
 static_assert(port::pcr(port::kPortC, 18) == 0x4004'B048 && port::isfr(port::kPortC) == 0x4004'B0A0);
 static_assert(gpio::kGpioB + gpio::kPddr == 0x400F'F054);
+static_assert(dma::kSimScgc7 == 0x4004'8040);
+static_assert(spi::kSpi1 + spi_dma::kRser == 0x4002'D030 && spi::kSpi1 + spi::kPopr == 0x4002'D038);
+static_assert(dmamux::chcfg(0) == 0x4002'1000 && dmamux::chcfg(15) == 0x4002'100F);
+static_assert(dma::kSerq == 0x4000'801B && dma::kCdne == 0x4000'801C && dma::kCint == 0x4000'801F);
+static_assert(dma::tcd(0) + dma::kTcdCiter == 0x4000'9016 && dma::tcd(1) + dma::kTcdCsr == 0x4000'903C &&
+              dma::tcd(15) + dma::kTcdBiter == 0x4000'91FE);
 static_assert(scs::nvic_iser(irq::kPortC) == 0xE000'E104 && scs::nvic_ipr(irq::kPit0) == 0xE000'E430);
 
 }  // namespace ts::firmware::k64f::reg

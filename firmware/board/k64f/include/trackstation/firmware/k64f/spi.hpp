@@ -1,28 +1,78 @@
 #pragma once
-// DSPI master, polled, 8-bit frames, SPI mode 0 (CPOL = 0, CPHA = 0), MSB first; chip select is a
-// GPIO driven by the device driver (the nRF24L01+ needs CSN low across a whole command). SCK =
-// bus 60 MHz / 2 (PBR) / 4 (BR) = 7.5 MHz (the nRF24L01+ allows 10 MHz). Reference manual chapter
-// "Serial Peripheral Interface (SPI)".
+// DSPI master driven by the eDMA: a batch of 32-bit frames in the PUSHR layout (each frame carries its own
+// chip select and CONT bit, so one batch holds several device commands with the chip select deasserted
+// between them) goes out and the frames shifted in land in memory, with one interrupt when the batch is
+// over. SPI mode 0 (CPOL = 0, CPHA = 0), 8-bit frames, MSB first, PCS0 idles high. SCK = bus 60 MHz / 3 (PBR)
+// / 2 (BR) = 10 MHz (the nRF24L01+'s limit); tCSC = tASC = 2 bus clocks (33 ns), tDT = 4 (67 ns, the
+// nRF24's CSN high time is at least 50 ns). Reference manual chapters "Serial Peripheral Interface (SPI)",
+// "Enhanced Direct Memory Access (eDMA)", "Direct Memory Access Multiplexer (DMAMUX)".
 //
-// Context: one context only (the radio's interrupt handler); transfer() busy-waits one frame.
+// One frame is in flight at a time (SPI1's FIFOs are 1 entry deep): the receive channel, requested by RFDF
+// through the DMAMUX, moves POPR to memory and at the end of each of its minor loops but the last starts the
+// transmit channel (channel link), which writes the next frame to PUSHR; begin() writes the first frame
+// itself. SPI1 has a single DMA request source for both directions, which is why the transmit side is linked
+// rather than requested. The receive channel's major loop end raises its interrupt: the batch is over.
+//
+// Context: begin() and acknowledge() from the one interrupt priority that owns the device (and start-up);
+// the buffers must stay untouched until the batch is over.
 
+#include <cstddef>
 #include <cstdint>
+
+#include "trackstation/firmware/k64f/registers.hpp"
 
 namespace ts::firmware::k64f {
 
 class Spi {
  public:
-  /// base: reg::spi::kSpi0 or kSpi1; clock_gate: its SIM_SCGC6 bit.
-  constexpr Spi(std::uintptr_t base, std::uint32_t clock_gate) : base_(base), clock_gate_(clock_gate) {}
+  struct Dma {
+    std::uint8_t request_source;  ///< the DSPI's DMAMUX source (reg::dmamux::kSourceSpi1)
+    unsigned rx_channel;          ///< eDMA channel for POPR -> memory; its IRQ is the completion interrupt
+    unsigned tx_channel;          ///< eDMA channel for memory -> PUSHR, started by the rx channel's link
+  };
 
-  /// Clock gate, master mode, CTAR0 as above, FIFOs cleared, running.
+  /// base: reg::spi::kSpi0..2; clock_gate: its SIM_SCGC6 bit.
+  constexpr Spi(std::uintptr_t base, std::uint32_t clock_gate, Dma dma)
+      : base_(base), clock_gate_(clock_gate), dma_(dma) {}
+
+  /// Clock gates (DSPI, DMAMUX, eDMA), master mode, CTAR0 as above, RFDF as a DMA request, the TCD fields
+  /// that never change, the DMAMUX channel.
   void start();
-  /// Shifts one byte out and returns the byte shifted in.
-  std::uint8_t transfer(std::uint8_t out);
+  /// Starts a batch of frames (1..511): out[i] goes to PUSHR, POPR of that frame to in[i].
+  void begin(const std::uint32_t* out, std::uint32_t* in, std::size_t frames) {
+    using namespace reg;
+    const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
+    const auto n = static_cast<std::uint16_t>(frames);
+    r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.rx_channel);
+    r32(rx + dma::kTcdDaddr) = reinterpret_cast<std::uintptr_t>(in);
+    if (n > 1) {
+      const std::uintptr_t tx = dma::tcd(dma_.tx_channel);
+      r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.tx_channel);
+      r32(tx + dma::kTcdSaddr) = reinterpret_cast<std::uintptr_t>(out + 1);
+      r16(tx + dma::kTcdCiter) = static_cast<std::uint16_t>(n - 1);
+      r16(tx + dma::kTcdBiter) = static_cast<std::uint16_t>(n - 1);
+      const auto linked = static_cast<std::uint16_t>(dma::kIterElink | dma::iter_linkch(dma_.tx_channel) | n);
+      r16(rx + dma::kTcdCiter) = linked;
+      r16(rx + dma::kTcdBiter) = linked;
+    } else {
+      r16(rx + dma::kTcdCiter) = n;
+      r16(rx + dma::kTcdBiter) = n;
+    }
+    asm volatile("dmb" ::: "memory");  // the frames are in memory before the DMA reads them
+    r8(dma::kSerq) = static_cast<std::uint8_t>(dma_.rx_channel);
+    r32(base_ + spi::kPushr) = out[0];
+  }
+  /// Clears the completion interrupt's request (in its handler).
+  void acknowledge() { reg::r8(reg::dma::kCint) = static_cast<std::uint8_t>(dma_.rx_channel); }
+  /// Start-up only: begin(), wait for the end of the batch, acknowledge().
+  void transfer_blocking(const std::uint32_t* out, std::uint32_t* in, std::size_t frames);
+  /// The eDMA interrupt that ends a batch.
+  unsigned completion_irq() const;
 
  private:
   std::uintptr_t base_;
   std::uint32_t clock_gate_;
+  Dma dma_;
 };
 
 }  // namespace ts::firmware::k64f

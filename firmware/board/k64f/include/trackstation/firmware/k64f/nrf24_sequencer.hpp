@@ -1,0 +1,272 @@
+#pragma once
+// The nRF24L01+ driver's logic without the hardware (nRF24L01+ Product Specification 1.0: SPI commands,
+// register map, Enhanced ShockBurst, the IRQ pin): the software queues and counters behind hal::Radio, the
+// chip's start-up configuration, and the state machine that decides which SPI commands to issue and reads
+// their answers. It touches no register: it hands the board's SPI engine batches of frames (several nRF24
+// commands, CSN deasserted between them) and tells it where CE goes; the engine (Nrf24Radio on the K64F's
+// DSPI1 + eDMA) runs a batch and calls batch_done(). Compiled for the host too and tested there against a
+// model of the chip (tests/firmware_cross/nrf24_sequencer_test.cpp).
+//
+// Radio mode: both ends listen (PRX, CE high) and switch to PTX for their queued payloads: CE low, W CONFIG
+// (PTX) + W_TX_PAYLOAD in one batch, CE high when it is done. CE stays high until TX_DS or MAX_RT (the chip
+// sends the payload, then idles in Standby-II), so there is no CE pulse to time; a payload queued meanwhile
+// is written in the same batch that finishes the previous one and goes on air at once. In PTX the RX_DR
+// interrupt is masked, so the IRQ pin then means "transmission over" and the finishing batch needs no
+// STATUS read first: R OBSERVE_TX (STATUS + ARC_CNT), FLUSH_TX (MAX_RT leaves the payload; after TX_DS the
+// FIFO is already empty), W STATUS (TX_DS | MAX_RT), then the next payload or W CONFIG (PRX) with CE low.
+// Every batch ends with R_RX_PL_WID, whose STATUS (RX_P_NO: RX FIFO empty or not) and width decide the next
+// batch: R_RX_PAYLOAD + W STATUS (RX_DR) + R_RX_PL_WID for each waiting payload (the specification's order:
+// read, clear RX_DR, look again).
+//
+// Frames are 32-bit words in the DSPI's PUSHR layout (K64 reference manual, chapter "Serial Peripheral
+// Interface (SPI)", PUSHR in master mode): CONT [31] keeps PCS asserted after the frame, PCS [21:16] selects
+// PCS0 (the nRF24's CSN), TXDATA [7:0]; the engine moves them unchanged and the received frames come back
+// as POPR words (RXDATA [7:0]). Payload queue slots hold frames, so neither direction copies a payload in an
+// interrupt: send() writes the frames of W_TX_PAYLOAD into its TX slot, the DMA reads R_RX_PAYLOAD's answer
+// straight into an RX slot, and receive() takes the bytes out of the frames.
+//
+// Context: send(), receive(), counters(), rx_overflows() and timeout_due() from the main loop; service() and
+// batch_done() from the radio's interrupt handlers, which must not preempt each other (one priority); the
+// start-up calls from main() before the interrupts are enabled. Times in ms of the caller's clock.
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "trackstation/firmware/hal/radio.hpp"
+
+namespace ts::firmware::k64f {
+
+/// nRF24L01+ Product Specification 1.0, "SPI commands" and "Register map".
+namespace nrf24 {
+inline constexpr std::uint8_t kCmdReadRegister = 0x00;   // | register
+inline constexpr std::uint8_t kCmdWriteRegister = 0x20;  // | register
+inline constexpr std::uint8_t kCmdReadRxPayload = 0x61;
+inline constexpr std::uint8_t kCmdWriteTxPayload = 0xA0;
+inline constexpr std::uint8_t kCmdFlushTx = 0xE1;
+inline constexpr std::uint8_t kCmdFlushRx = 0xE2;
+inline constexpr std::uint8_t kCmdReadRxPayloadWidth = 0x60;
+inline constexpr std::uint8_t kCmdNop = 0xFF;
+
+// MASK_RX_DR [6], MASK_TX_DS [5], MASK_MAX_RT [4], EN_CRC [3], CRCO [2], PWR_UP [1], PRIM_RX [0]
+inline constexpr std::uint8_t kRegConfig = 0x00;
+inline constexpr std::uint8_t kRegEnAa = 0x01;
+inline constexpr std::uint8_t kRegEnRxAddr = 0x02;
+inline constexpr std::uint8_t kRegSetupAw = 0x03;    // 0b11: 5-byte addresses
+inline constexpr std::uint8_t kRegSetupRetr = 0x04;  // ARD [7:4], ARC [3:0]
+inline constexpr std::uint8_t kRegRfCh = 0x05;
+inline constexpr std::uint8_t kRegRfSetup = 0x06;  // RF_DR_LOW [5], RF_DR_HIGH [3], RF_PWR [2:1]
+inline constexpr std::uint8_t kRegStatus =
+    0x07;  // RX_DR [6], TX_DS [5], MAX_RT [4], RX_P_NO [3:1], TX_FULL [0]
+inline constexpr std::uint8_t kRegObserveTx = 0x08;  // PLOS_CNT [7:4], ARC_CNT [3:0]
+inline constexpr std::uint8_t kRegRxAddrP0 = 0x0A;
+inline constexpr std::uint8_t kRegRxAddrP1 = 0x0B;
+inline constexpr std::uint8_t kRegTxAddr = 0x10;
+inline constexpr std::uint8_t kRegFifoStatus = 0x17;  // TX_FULL [5], TX_EMPTY [4], RX_FULL [1], RX_EMPTY [0]
+inline constexpr std::uint8_t kRegDynpd = 0x1C;
+inline constexpr std::uint8_t kRegFeature = 0x1D;  // EN_DPL [2], EN_ACK_PAY [1], EN_DYN_ACK [0]
+
+inline constexpr std::uint8_t kConfigMaskRxDr = 1u << 6;
+inline constexpr std::uint8_t kConfigMaskTxDs = 1u << 5;
+inline constexpr std::uint8_t kConfigMaskMaxRt = 1u << 4;
+inline constexpr std::uint8_t kConfigPwrUp = 1u << 1;
+inline constexpr std::uint8_t kConfigBase =
+    (1u << 3) | (1u << 2) | kConfigPwrUp;  // CRC on, 2 bytes, powered up
+inline constexpr std::uint8_t kConfigPrimRx = 1u << 0;
+inline constexpr std::uint8_t kConfigRx = kConfigBase | kConfigPrimRx;
+inline constexpr std::uint8_t kConfigTx =
+    kConfigBase | kConfigMaskRxDr;  // PTX: the IRQ pin is TX_DS / MAX_RT
+inline constexpr std::uint8_t kStatusRxDr = 1u << 6;
+inline constexpr std::uint8_t kStatusTxDs = 1u << 5;
+inline constexpr std::uint8_t kStatusMaxRt = 1u << 4;
+inline constexpr std::uint8_t kStatusRxPnoMask = 0x7u << 1;
+inline constexpr std::uint8_t kStatusRxPnoEmpty = 0x7u << 1;  // RX_P_NO = 111: RX FIFO empty
+inline constexpr std::uint8_t kStatusTxFull = 1u << 0;
+inline constexpr std::uint8_t kPipes01 = 0x03;
+inline constexpr std::uint8_t kSetupAw5Bytes = 0x03;
+inline constexpr std::uint8_t kRfSetup2MbpsZeroDbm = (1u << 3) | (0x3u << 1);
+inline constexpr std::uint8_t kFeatureEnDpl = 1u << 2;
+inline constexpr std::size_t kAddressBytes = 5;
+}  // namespace nrf24
+
+/// SPI frames in the DSPI's PUSHR layout (see the file comment); bytes shift out MSB first.
+namespace spi_frame {
+inline constexpr std::uint32_t kKeepSelected = 1u << 31;  // PUSHR CONT
+inline constexpr std::uint32_t kSelect = 1u << 16;        // PUSHR PCS0
+/// A byte of a command that goes on: CSN stays low after it.
+constexpr std::uint32_t more(std::uint8_t byte) {
+  return kKeepSelected | kSelect | byte;
+}
+/// The last byte of a command: CSN goes high after it.
+constexpr std::uint32_t last(std::uint8_t byte) {
+  return kSelect | byte;
+}
+/// The byte a received frame (POPR) carries.
+constexpr std::uint8_t byte_of(std::uint32_t frame) {
+  return static_cast<std::uint8_t>(frame & 0xFFu);
+}
+}  // namespace spi_frame
+
+struct Nrf24Config {
+  std::uint8_t own_link_address = 0;       ///< link::address of this node (bridge 0x01, robot 0x10 + id)
+  std::uint8_t peer_link_address = 0;      ///< link::address of the other end
+  std::uint8_t channel = 76;               ///< RF_CH: 2400 + channel MHz
+  std::uint8_t retransmit_delay_code = 1;  ///< ARD: (code + 1) x 250 us; the two ends should differ
+  std::uint8_t retransmit_count = 5;       ///< ARC: 0..15 automatic retransmissions
+  std::uint32_t tx_timeout_ms = 10;        ///< a transmission with no TX_DS/MAX_RT by then is a loss
+};
+
+/// One SPI transfer: frames out[0..frames) shifted out, the frames shifted in stored to in[0..frames).
+struct SpiBatch {
+  const std::uint32_t* out = nullptr;
+  std::uint32_t* in = nullptr;
+  std::size_t frames = 0;
+};
+
+class Nrf24Sequencer {
+ public:
+  static constexpr std::array<std::uint8_t, 4> kAddressBase{0x4B, 0x4C, 0x53, 0x54};  // "TSLK" backwards
+  static constexpr std::size_t kTxQueue = 3;  ///< like the chip's TX FIFO
+  static constexpr std::size_t kRxQueue = 8;
+
+  /// Where CE goes before the step's batch starts (or, for kIdle, now).
+  enum class Ce : std::uint8_t { kKeep, kLow, kHigh };
+  /// kRun: apply ce, start batch, call batch_done() when it is over. kIdle: apply ce; nothing runs until
+  /// the next service(). kBusy: a batch is running; its batch_done() will look at everything again.
+  enum class Action : std::uint8_t { kBusy, kRun, kIdle };
+  /// What the board does next; for kRun the batch is batch().
+  struct Step {
+    Action action = Action::kIdle;
+    Ce ce = Ce::kKeep;
+  };
+
+  explicit Nrf24Sequencer(const Nrf24Config& config);
+  Nrf24Sequencer(const Nrf24Sequencer&) = delete;
+  Nrf24Sequencer& operator=(const Nrf24Sequencer&) = delete;
+
+  // --- Start-up, in this order (main(), CE low, the chip out of its 100 ms power-on reset).
+  /// The whole configuration, powered down: EN_AA, EN_RXADDR (pipes 0, 1), SETUP_AW (5 bytes), SETUP_RETR,
+  /// RF_CH, RF_SETUP (2 Mbit/s, 0 dBm), FEATURE (EN_DPL), DYNPD (pipes 0, 1), the three addresses, FLUSH_TX,
+  /// FLUSH_RX, the STATUS flags cleared.
+  SpiBatch configuration_batch();
+  /// R RF_CH, R SETUP_AW, R FEATURE.
+  SpiBatch read_back_batch();
+  /// After read_back_batch() ran: whether the chip holds the configuration (false: absent or miswired).
+  bool read_back_ok();
+  /// W CONFIG (PRX, powered up); then the caller waits for the oscillator (1.5 ms), raises CE and calls
+  /// started(). Until then every send() is refused.
+  SpiBatch enter_rx_batch();
+  void started();
+
+  // --- Main loop.
+  /// Queues a payload (1..32 bytes) as W_TX_PAYLOAD frames; false (counted as dropped) when not started,
+  /// empty, too long or the queue is full. wake: the caller must run service() (pend the interrupt);
+  /// false while a payload is on air (the batch that finishes it sends this one).
+  bool send(std::span<const std::uint8_t> payload, bool& wake);
+  std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out);
+  hal::RadioCounters counters() const;
+  std::uint32_t rx_overflows() const { return rx_overflows_.load(std::memory_order_relaxed); }
+  /// A transmission has been on air for tx_timeout_ms without TX_DS/MAX_RT: service() should run.
+  bool timeout_due(std::uint32_t now_ms) const {
+    return on_air_.load(std::memory_order_relaxed) &&
+           now_ms - tx_started_ms_.load(std::memory_order_relaxed) >= config_.tx_timeout_ms;
+  }
+
+  // --- Interrupt handlers.
+  /// An event: the IRQ pin low (irq_asserted) or a pended request (send(), the timeout).
+  Step service(bool irq_asserted, std::uint32_t now_ms);
+  /// The batch of the last kRun step is over (its in frames written).
+  Step batch_done(std::uint32_t now_ms);
+  /// The batch of the last kRun step.
+  const SpiBatch& batch() const { return batch_; }
+
+  /// Radio mode as the sequencer has put it (PTX from the payload write until the transmission is over).
+  bool transmitting() const { return on_air_.load(std::memory_order_relaxed); }
+
+  // Frame layout of the queue slots (frames, not bytes).
+  static constexpr std::size_t kTxPrefix = 5;  // room for R OBSERVE_TX, FLUSH_TX, W STATUS before the payload
+  static constexpr std::size_t kTxPayloadAt = kTxPrefix;  // W_TX_PAYLOAD's command frame
+  static constexpr std::size_t kTailFrames = 2;           // R_RX_PL_WID
+  static constexpr std::size_t kTxFrames = kTxPrefix + 1 + hal::kRadioMaxPayload + kTailFrames;
+  static constexpr std::size_t kRxSuffix = 2 + kTailFrames;  // W STATUS (RX_DR), R_RX_PL_WID
+  static constexpr std::size_t kRxFrames = 1 + hal::kRadioMaxPayload + kRxSuffix;
+  static constexpr std::size_t kMiscFrames = 48;
+
+ private:
+  enum class Mode : std::uint8_t { kStandby, kRx, kTx };
+  enum class Flight : std::uint8_t { kNone, kOther, kRead, kStartTx, kFinishTx };
+
+  struct TxSlot {
+    std::uint8_t size = 0;
+    std::array<std::uint32_t, kTxFrames> frames{};
+  };
+  struct RxSlot {
+    std::uint8_t size = 0;
+    std::array<std::uint32_t, kRxFrames> frames{};
+  };
+  // Single producer, single consumer: the main loop and the interrupt handlers on one core, so the
+  // indices need atomicity and compiler ordering only (signal fences, as between a thread and its signal
+  // handler), not the hardware barriers of acquire/release between cores.
+  template <typename Slot, std::size_t N>
+  struct Queue {
+    std::array<Slot, N> slots{};
+    std::atomic<std::uint32_t> head{0}, tail{0};
+    std::uint32_t size() const {
+      const std::uint32_t n = head.load(std::memory_order_relaxed) - tail.load(std::memory_order_relaxed);
+      std::atomic_signal_fence(std::memory_order_acquire);
+      return n;
+    }
+    bool full() const { return size() >= N; }
+    bool empty() const { return size() == 0; }
+    Slot& back() { return slots[head.load(std::memory_order_relaxed) % N]; }
+    Slot& front() { return slots[tail.load(std::memory_order_relaxed) % N]; }
+    void commit_push() {
+      std::atomic_signal_fence(std::memory_order_release);
+      head.store(head.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
+    }
+    void commit_pop() {
+      std::atomic_signal_fence(std::memory_order_release);
+      tail.store(tail.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
+    }
+  };
+
+  bool timed_out(std::uint32_t now_ms) const;
+  Step decide(std::uint8_t status, std::uint8_t width, std::uint32_t now_ms, Ce ce);
+  Step run(Flight flight, Ce ce, const std::uint32_t* out, std::uint32_t* in, std::size_t frames);
+  SpiBatch batch_{};
+  Step probe(Ce ce);
+  Step read_payload(std::uint8_t width, Ce ce);
+  Step flush_rx(Ce ce);
+  Step clear_flags(std::uint8_t flags, Ce ce);
+  Step start_tx(std::uint32_t now_ms);
+  Step finish_tx(bool timeout, std::uint32_t now_ms, Ce ce);
+
+  Nrf24Config config_;
+  bool ok_ = false;             // start-up only
+  bool running_ = false;        // ditto: started() with the chip configured
+  Mode mode_ = Mode::kStandby;  // ISR
+  // The batch in flight (ISR).
+  bool busy_ = false;
+  Flight flight_ = Flight::kNone;
+  std::uint32_t* in_ = nullptr;
+  std::size_t frames_ = 0;
+  std::uint8_t read_width_ = 0;
+  RxSlot* read_slot_ = nullptr;
+  bool pop_tx_after_ = false;
+  bool ce_high_after_ = false;
+
+  Queue<TxSlot, kTxQueue> tx_;
+  Queue<RxSlot, kRxQueue> rx_;
+  RxSlot rx_scratch_;                                  // a payload read while rx_ is full
+  std::array<std::uint32_t, kRxFrames> read_out_{};    // R_RX_PAYLOAD + NOPs, prefilled
+  std::array<std::uint32_t, kMiscFrames> misc_out_{};  // every other batch
+  std::array<std::uint32_t, kMiscFrames> misc_in_{};
+  std::atomic<bool> on_air_{false};                  // written by the ISR, read by send()/timeout_due()
+  std::atomic<std::uint32_t> tx_started_ms_{0};      // ditto
+  std::atomic<std::uint32_t> sent_{0}, dropped_{0};  // main loop
+  std::atomic<std::uint32_t> retries_{0}, losses_{0}, rx_overflows_{0};  // ISR
+};
+
+}  // namespace ts::firmware::k64f
