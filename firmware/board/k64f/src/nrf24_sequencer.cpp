@@ -146,7 +146,6 @@ bool Nrf24Sequencer::timed_out(std::uint32_t now_ms) const {
   return timeout_due(now_ms);
 }
 
-
 Nrf24Sequencer::Step Nrf24Sequencer::service(bool irq_asserted, std::uint32_t now_ms) {
   if (mode_ == Mode::kStandby) return {Action::kIdle, Ce::kKeep};
   if (busy_) return {Action::kBusy, Ce::kKeep};
