@@ -59,6 +59,17 @@ ts_firmware_image_test(robot-k64f
                    "void ts::firmware::robot::RobotApp::send<")
 ts_firmware_image_test(bridge-k64f FLASH_BYTES ${TS_K64F_FLASH_BYTES} RAM_BYTES ${TS_K64F_RAM_BYTES})
 
+# The nRF24 driver's hand-walked paths, priced again from the bridge image and compared with
+# scripts/k64f_driver_costs.json (the cycle budget's K64F estimate): fails when the driver's code no longer
+# takes the walked branches or its prices moved, so the json is re-derived with the code.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME firmware_cross.nrf24_path_prices
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_nrf24_paths.py
+                   --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
+                   --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
+endif()
+
 add_test(NAME firmware_cross.no_heap_link_rule
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${TS_FIRMWARE_CROSS_BINARY_DIR} -DTARGET=heap-probe-k64f
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_heap_link_failure.cmake)

@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Prices the FRDM-K64F nRF24 driver's paths (scripts/k64f_driver_costs.json, "nrf24" -> "paths") from an image.
+
+The driver's interrupt handlers and main-loop calls do not run on the emulator, so they cannot be traced. Each
+path is walked through the image's disassembly instead (arm-none-eabi-objdump -d): from its entry function,
+instruction by instruction, every conditional branch decided by the path's T (taken) / N (not taken) string
+below, calls followed and returned from; the walked instructions are then priced by scripts/cycle_budget.py's
+own analyse() (its Cortex-M4 timing table, P = 2, and the bound P = 3) as a synthetic trace. The decision strings
+belong to the code as compiled: when the code changes, a walk that runs out of decisions or has some left
+fails loudly, and the strings are to be re-derived from the new disassembly.
+
+Usage: k64f_nrf24_paths.py --elf build/firmware-cross/images/bridge-k64f.elf [--check scripts/k64f_driver_costs.json]
+--check exits 1 when a path's price differs from the json's.
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cycle_budget as cb  # noqa: E402
+
+COND = re.compile(r"^b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)(\.[nw])?$")
+
+# Entry function and branch decisions of each path (A..G: docs/performance.md, "With the K64F drivers").
+PATHS = {
+    "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "TTNT" "NTTNN" "TN" "N"),
+    "B_dma_start_tx_done": ("DMA0_IRQHandler", "N" "T" "NTT" "TTNT" "TN" "N" "NNNN"),
+    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "TTTT" "T" "TN" "N"),
+    "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "TTTT" "NN" "NTT" "N"),
+    "D_dma_finish_done_rx": ("DMA0_IRQHandler", "N" "T" "NNT" "N" "NTTNT" "NNNN"),
+    "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TTNTTNN" "NTNN"),
+    "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "TTNN" "NTT" "N"),
+    "F_dma_probe_done_read": ("DMA0_IRQHandler", "N" "T" "NTN" "NNN" "T" "NTT" "N"),
+    "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "TTTTN" "T" "NTTNT" "NTNN"),
+    "send_w29": ("Nrf24Radio::send", "NNTNT" + "T" * 6 + "N" + "T"),
+    "send_w13": ("Nrf24Radio::send", "NNTNT" + "TT" + "N" + "T"),
+    "receive_w28": ("Nrf24Radio::receive", "TNT" + "T" * 6 + "N"),
+    "receive_w12": ("Nrf24Radio::receive", "TNT" + "TT" + "N"),
+    "receive_empty": ("Nrf24Radio::receive", "N"),
+}
+
+
+class Image:
+    def __init__(self, elf, objdump, nm):
+        self.insns = cb.read_disassembly(objdump, elf)
+        self.names = cb.read_symbols(nm, elf)
+        out = subprocess.run([objdump, "-d", elf], check=True, capture_output=True, text=True).stdout
+        line_re = re.compile(r"^\s*([0-9a-f]+):\t([0-9a-f ]+?)\s*\t(\S+)\s*(.*)$")
+        self.text = {}
+        for line in out.splitlines():
+            m = line_re.match(line)
+            if m and not m.group(3).startswith("."):
+                self.text[int(m.group(1), 16)] = (m.group(3), m.group(4).split(";")[0].split("@")[0].strip())
+
+    def address(self, name):
+        for a, n in self.names.items():
+            if n.split("(")[0].endswith(name):
+                return a
+        raise SystemExit("k64f_nrf24_paths: no function %s in the image" % name)
+
+    def walk(self, start, decisions):
+        pcs, stack, pc, left = [], [], self.address(start), list(decisions)
+        while True:
+            pcs.append(pc)
+            if len(pcs) > 5000 or pc not in self.text:
+                raise ValueError("ran off the code at 0x%x" % pc)
+            mnemonic, operands = self.text[pc]
+            base = mnemonic.split(".")[0]
+            target = re.search(r"\b([0-9a-f]+) <", operands)
+            target = int(target.group(1), 16) if target else None
+            following = pc + self.insns[pc].size
+            if base == "b":
+                pc = target
+            elif COND.match(mnemonic) or base in ("cbz", "cbnz"):
+                if not left:
+                    raise ValueError("more conditional branches than decisions (at 0x%x)" % pc)
+                pc = target if left.pop(0) == "T" else following
+            elif base == "bl":
+                stack.append(following)
+                pc = target
+            elif base == "blx":
+                raise ValueError("an indirect call at 0x%x: not on a priced path" % pc)
+            elif (base == "bx" and operands == "lr") or (base in ("pop", "ldmia") and "pc" in operands) or \
+                    (base == "ldr" and operands.startswith("pc")):
+                if not stack:
+                    if left:
+                        raise ValueError("%d decisions left at the return" % len(left))
+                    return pcs
+                pc = stack.pop()
+            else:
+                pc = following
+
+    def price(self, pcs):
+        trace = ["Trace 0: 0x0 [00000000/%08x/00000000/00000000]" % p for p in pcs + [0xFFFFFFF0]]
+        totals = cb.analyse(trace, self.insns, self.names)[0]
+        return {"instructions": totals[0], "cycles": totals[1], "bound": totals[2]}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--elf", required=True)
+    ap.add_argument("--objdump", default="arm-none-eabi-objdump")
+    ap.add_argument("--nm", default="arm-none-eabi-nm")
+    ap.add_argument("--check", help="scripts/k64f_driver_costs.json: exit 1 when a price differs from it")
+    args = ap.parse_args()
+    image = Image(args.elf, args.objdump, args.nm)
+    expected = {}
+    if args.check:
+        with open(args.check) as f:
+            expected = json.load(f)["nrf24"]["paths"]
+    status = 0
+    for name, (start, decisions) in PATHS.items():
+        try:
+            p = image.price(image.walk(start, decisions))
+        except ValueError as e:
+            print("k64f_nrf24_paths: %s: %s (the decisions no longer fit the code)" % (name, e), file=sys.stderr)
+            status = 1
+            continue
+        line = "%-26s %4d instructions %4d cycles (P = 3: %d)" % (name, p["instructions"], p["cycles"], p["bound"])
+        want = expected.get(name)
+        if want is not None and (want["cycles"], want["bound"]) != (p["cycles"], p["bound"]):
+            line += "   json: %d (%d)" % (want["cycles"], want["bound"])
+            status = 1
+        print(line)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
