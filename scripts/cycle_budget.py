@@ -37,6 +37,7 @@ of a 120 MHz core (default 1, the issue's). The driver estimate is printed, not 
 
 import argparse
 import json
+import math
 import re
 import subprocess
 import sys
@@ -425,6 +426,32 @@ def read_traffic(path):
     return None
 
 
+def uart0_estimate(traffic, uart, exc):
+    """The bridge's UART0 interrupt cycles and count in the traced run, with the FIFOs (k64f_driver_costs.json
+    "uart0": per-interrupt and per-byte costs, depth and watermarks; its "events" says how they are counted).
+    Each frame is its own burst: to the station one first fill of `depth` bytes, then refills of
+    depth - TXWATER; from it one interrupt per RXWATER bytes and an idle-line interrupt for the tail."""
+    depth, tx_water, rx_water = uart["fifo_depth"], uart["tx_watermark"], uart["rx_watermark"]
+    cycles, interrupts = 0.0, 0.0
+    frames_out, bytes_out = traffic["payloads_robot_to_bridge"], traffic["uart_bytes_to_station"]
+    if frames_out and bytes_out:
+        per_frame = bytes_out / frames_out
+        refills = 1 + max(0, math.ceil((per_frame - depth) / (depth - tx_water)))
+        interrupts += frames_out * refills
+        cycles += (frames_out * (refills * (uart["tx_interrupt_cycles"] + exc) + uart["tx_last_refill_extra_cycles"])
+                   + bytes_out * uart["tx_byte_cycles"])
+    frames_in, bytes_in = traffic["payloads_bridge_to_robot"], traffic["uart_bytes_from_station"]
+    if frames_in and bytes_in:
+        per_frame = bytes_in / frames_in
+        at_watermark = math.floor(per_frame / rx_water)
+        tail = per_frame - at_watermark * rx_water
+        idle = uart["rx_interrupt_cycles"] if tail > 0 else uart["rx_idle_empty_cycles"]
+        interrupts += frames_in * (at_watermark + 1)
+        cycles += (frames_in * (at_watermark * (uart["rx_interrupt_cycles"] + exc) + idle + exc)
+                   + bytes_in * uart["rx_byte_cycles"])
+    return cycles, interrupts
+
+
 def driver_estimate(traffic, costs, budget):
     """K64F driver cycles per second for each application: hand-priced paths (costs) x the traffic of the traced
     run, per second. An estimate (the paths are not traced); added to the traced application work."""
@@ -455,10 +482,11 @@ def driver_estimate(traffic, costs, budget):
     n_rb, n_br = traffic["payloads_robot_to_bridge"], traffic["payloads_bridge_to_robot"]
     nrf_robot = add(add(send(n_rb, w_rb), receive(n_br, w_br)), ticks)
     nrf_bridge = add(add(send(n_br, w_br), receive(n_rb, w_rb)), ticks)
-    uart_bridge = (traffic["uart_bytes_to_station"] * (uart["tx_byte_cycles"] + exc)
-                   + traffic["uart_bytes_from_station"] * (uart["rx_byte_cycles"] + exc)
-                   + traffic["payloads_robot_to_bridge"] * (uart["tx_empty_cycles"] + exc))
-    out = {"traffic": traffic, "payload_bytes_mean_robot_to_bridge": w_rb, "payload_bytes_mean_bridge_to_robot": w_br}
+    uart_bridge, uart_interrupts = uart0_estimate(traffic, uart, exc)
+    out = {"traffic": traffic, "payload_bytes_mean_robot_to_bridge": w_rb, "payload_bytes_mean_bridge_to_robot": w_br,
+           "uart0_interrupts_per_s": uart_interrupts / seconds,
+           "uart0_interrupts_per_s_without_fifo": (traffic["uart_bytes_to_station"] + traffic["uart_bytes_from_station"]
+                                                   + traffic["payloads_robot_to_bridge"]) / seconds}
     traced = {"robot": budget["robot_cycles_per_s"], "bridge": budget["bridge_cycles_per_s"]}
     parts = {"robot": {"nrf24_handlers": nrf_robot["handlers"], "nrf24_main_loop": nrf_robot["main_loop"],
                        "uart0_handlers": 0.0},
@@ -522,10 +550,12 @@ def markdown(result):
         lines.append("")
         lines.append("Driver events in the %d ms (the image's count): UART %d bytes to the station, %d from it; "
                      "radio %d payloads robot->bridge (mean %.1f bytes), %d bridge->robot (mean %.1f bytes); "
-                     "paths hand-priced in scripts/k64f_driver_costs.json"
+                     "paths hand-priced in scripts/k64f_driver_costs.json; UART0 with its FIFOs: %.0f interrupts/s "
+                     "(%.0f at one per byte)"
                      % (t["run_ms"], t["uart_bytes_to_station"], t["uart_bytes_from_station"],
                         t["payloads_robot_to_bridge"], d["payload_bytes_mean_robot_to_bridge"],
-                        t["payloads_bridge_to_robot"], d["payload_bytes_mean_bridge_to_robot"]))
+                        t["payloads_bridge_to_robot"], d["payload_bytes_mean_bridge_to_robot"],
+                        d["uart0_interrupts_per_s"], d["uart0_interrupts_per_s_without_fifo"]))
     return "\n".join(lines) + "\n"
 
 

@@ -1,5 +1,5 @@
-# The FRDM-K64F backend's register arithmetic and ring buffer, on the host (always).
-add_executable(ts_k64f_arithmetic_tests k64f_arithmetic_test.cpp)
+# The FRDM-K64F backend's register arithmetic, ring buffer and UART FIFO bookkeeping, on the host (always).
+add_executable(ts_k64f_arithmetic_tests k64f_arithmetic_test.cpp k64f_uart_fifo_test.cpp)
 target_include_directories(ts_k64f_arithmetic_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/board/k64f/include)
 target_link_libraries(ts_k64f_arithmetic_tests PRIVATE GTest::gtest_main)
 ts_set_warnings(ts_k64f_arithmetic_tests)
@@ -66,6 +66,11 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME firmware_cross.nrf24_path_prices
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_nrf24_paths.py
+                   --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
+                   --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
+  # The same for the UART0 driver's interrupt paths (scripts/k64f_uart0_paths.py).
+  add_test(NAME firmware_cross.uart0_path_prices
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_uart0_paths.py
                    --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
                    --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
 endif()

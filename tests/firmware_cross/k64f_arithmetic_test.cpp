@@ -10,6 +10,7 @@
 #include <deque>
 #include <limits>
 #include <span>
+#include <vector>
 
 #include "trackstation/firmware/k64f/arithmetic.hpp"
 #include "trackstation/firmware/k64f/ring_buffer.hpp"
@@ -144,6 +145,36 @@ TEST(K64fRingBuffer, ManyBytesAtOnceTakeWhatFitsAndKeepOrderAcrossTheWrap) {
     model.pop_front();
   }
   EXPECT_FALSE(ring.pop(b));
+}
+
+// The interrupt handler's form (uart_fifo.hpp): bytes handed one by one through push_from/pop_to with one
+// index update per call, against a plain queue, across every position of the wrap (issue 6).
+TEST(K64fRingBuffer, PushFromAndPopToTakeWhatFitsAndKeepOrderAcrossTheWrap) {
+  RingBuffer<8> ring;
+  std::deque<std::uint8_t> model;
+  std::uint8_t next_in = 0;
+  for (int round = 0; round < 200; ++round) {
+    const auto k = static_cast<std::size_t>((round * 5) % 11);
+    std::size_t asked = 0;
+    const std::size_t taken = ring.push_from(k, [&] {
+      ++asked;
+      return static_cast<std::uint8_t>(next_in + asked - 1);
+    });
+    ASSERT_EQ(taken, std::min(k, 8 - model.size())) << "round " << round;
+    ASSERT_EQ(asked, taken) << "get() called for bytes that did not fit";
+    for (std::size_t i = 0; i < taken; ++i) model.push_back(static_cast<std::uint8_t>(next_in + i));
+    next_in = static_cast<std::uint8_t>(next_in + taken);
+    const auto m = static_cast<std::size_t>((round * 3) % 10);
+    std::vector<std::uint8_t> got;
+    const std::size_t popped = ring.pop_to(m, [&](std::uint8_t b) { got.push_back(b); });
+    ASSERT_EQ(popped, std::min(m, model.size()));
+    ASSERT_EQ(got.size(), popped);
+    for (const auto b : got) {
+      ASSERT_EQ(b, model.front());
+      model.pop_front();
+    }
+    ASSERT_EQ(ring.size(), model.size());
+  }
 }
 
 }  // namespace

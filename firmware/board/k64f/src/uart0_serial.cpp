@@ -3,6 +3,7 @@
 #include "trackstation/firmware/k64f/arithmetic.hpp"
 #include "trackstation/firmware/k64f/registers.hpp"
 #include "trackstation/firmware/k64f/system.hpp"
+#include "trackstation/firmware/k64f/uart_fifo.hpp"
 
 namespace ts::firmware::k64f {
 namespace {
@@ -19,16 +20,30 @@ void Uart0Serial::start() {
       port::pcr_mux(3) | port::kPcrPe | port::kPcrPs;                   // RX, pulled up when idle
   r32(port::pcr(port::kPortB, 17)) = port::pcr_mux(3) | port::kPcrDse;  // TX
 
-  r8(kUart + uart::kC2) = 0;  // transmitter and receiver off while configuring
+  r8(kUart + uart::kC2) = 0;  // transmitter and receiver off while configuring (PFIFO's enables need it)
   const UartDivisors d = uart_divisors(kCoreClockHz, baud_);
   if (d.sbr == 0) return;  // a rate the UART cannot make: leave it off
   r8(kUart + uart::kBdh) = static_cast<std::uint8_t>((d.sbr >> 8) & 0x1Fu);
   r8(kUart + uart::kBdl) = static_cast<std::uint8_t>(d.sbr & 0xFFu);  // takes effect on this write
   r8(kUart + uart::kC4) = static_cast<std::uint8_t>((r8(kUart + uart::kC4) & ~0x1Fu) | d.brfa);
-  r8(kUart + uart::kC1) = 0;  // 8 data bits, no parity, one stop bit
+  // 8 data bits, no parity, one stop bit; the idle line counted from the stop bit (IDLE means a whole
+  // idle character after the last byte, not the trailing 1 bits of it).
+  r8(kUart + uart::kC1) = uart::kC1Ilt;
+
+  // The FIFOs (depths read from PFIFO: 8 and 8 on UART0), their watermarks, then the flush the enables
+  // require.
+  const std::uint8_t pfifo = r8(kUart + uart::kPfifo);
+  tx_depth_ =
+      uart_fifo_depth(static_cast<std::uint8_t>((pfifo >> uart::kPfifoTxSizeShift) & uart::kPfifoSizeMask));
+  const std::uint32_t rx_depth = uart_fifo_depth(static_cast<std::uint8_t>(pfifo & uart::kPfifoSizeMask));
+  const UartWatermarks w = uart_watermarks(tx_depth_, rx_depth);
+  r8(kUart + uart::kPfifo) = uart::kPfifoTxfe | uart::kPfifoRxfe;  // the size fields are read-only
+  r8(kUart + uart::kTwfifo) = w.tx;
+  r8(kUart + uart::kRwfifo) = w.rx;
+  r8(kUart + uart::kCfifo) = uart::kCfifoTxflush | uart::kCfifoRxflush;
 
   enable_irq(irq::kUart0RxTx, 2);
-  r8(kUart + uart::kC2) = uart::kC2Te | uart::kC2Re | uart::kC2Rie;
+  r8(kUart + uart::kC2) = uart::kC2Te | uart::kC2Re | uart::kC2Rie | uart::kC2Ilie;
 }
 
 std::size_t Uart0Serial::write(std::span<const std::uint8_t> bytes) {
@@ -47,28 +62,35 @@ std::size_t Uart0Serial::read(std::span<std::uint8_t> out) {
 }
 
 UartCounters Uart0Serial::counters() const {
-  return {rx_ring_overflows_, overruns_, framing_errors_};
+  return {rx_ring_overflows_, overruns_, framing_errors_, rx_underflow_flushes_, interrupts_};
 }
 
+namespace {
+/// UART0's registers as uart_fifo_service() reads and writes them.
+struct Uart0Registers {
+  std::uint8_t s1() const { return r8(kUart + uart::kS1); }
+  std::uint8_t c2() const { return r8(kUart + uart::kC2); }
+  std::uint8_t rcfifo() const { return r8(kUart + uart::kRcfifo); }
+  std::uint8_t tcfifo() const { return r8(kUart + uart::kTcfifo); }
+  std::uint8_t sfifo() const { return r8(kUart + uart::kSfifo); }
+  std::uint8_t read_d() const { return r8(kUart + uart::kD); }
+  void write_d(std::uint8_t b) const { r8(kUart + uart::kD) = b; }
+  void set_c2(std::uint8_t v) const { r8(kUart + uart::kC2) = v; }
+  void flush_rx() const { r8(kUart + uart::kCfifo) = uart::kCfifoRxflush; }  // the enables are all 0
+  void clear_sfifo(std::uint8_t w1c) const { r8(kUart + uart::kSfifo) = w1c; }
+};
+}  // namespace
+
 void Uart0Serial::on_interrupt() {
-  // Reading S1 and then D clears RDRF, OR and FE together.
-  const std::uint8_t s1 = r8(kUart + uart::kS1);
-  if ((s1 & (uart::kS1Rdrf | uart::kS1Or | uart::kS1Fe)) != 0) {
-    const std::uint8_t byte = r8(kUart + uart::kD);
-    if ((s1 & uart::kS1Or) != 0) overruns_ = overruns_ + 1u;
-    if ((s1 & uart::kS1Fe) != 0) {
-      framing_errors_ = framing_errors_ + 1u;
-    } else if ((s1 & uart::kS1Rdrf) != 0 && !rx_.push(byte)) {
-      rx_ring_overflows_ = rx_ring_overflows_ + 1u;
-    }
-  }
-  if ((r8(kUart + uart::kC2) & uart::kC2Tie) != 0 && (s1 & uart::kS1Tdre) != 0) {
-    std::uint8_t byte = 0;
-    if (tx_.pop(byte)) {
-      r8(kUart + uart::kD) = byte;  // S1 was read with TDRE set: this write clears it
-    } else {
-      r8(kUart + uart::kC2) = static_cast<std::uint8_t>(r8(kUart + uart::kC2) & ~uart::kC2Tie);
-    }
+  Uart0Registers registers;
+  const UartServiceEvents e = uart_fifo_service(registers, rx_, tx_, tx_depth_);
+  interrupts_ = interrupts_ + 1u;
+  // The rare events only cost a store when they happen.
+  if ((e.rx_ring_overflows | e.overruns | e.framing_errors | e.rx_underflow_flushes) != 0) {
+    rx_ring_overflows_ = rx_ring_overflows_ + e.rx_ring_overflows;
+    overruns_ = overruns_ + e.overruns;
+    framing_errors_ = framing_errors_ + e.framing_errors;
+    rx_underflow_flushes_ = rx_underflow_flushes_ + e.rx_underflow_flushes;
   }
 }
 

@@ -196,6 +196,49 @@ constexpr std::uint8_t kS1Or = 1u << 3;
 constexpr std::uint8_t kS1Fe = 1u << 1;
 }  // namespace uart
 
+// --- UART0's FIFOs and idle-line interrupt (issue 6, the FIFO driver; Uart0Serial, uart_fifo.hpp).
+// Sources: the register layout (offsets, bit positions, which fields are read-only or write-1-to-clear)
+// is NXP's MK64F12.h device header ("Reference manual: K64P144M120SF5RM, Rev. 2", UART_Type and the
+// UART_* bit-field macros); the FIFO depths are NXP's MK64F12_features.h (FSL_FEATURE_UART_FIFO_SIZEn:
+// UART0 and UART1 8 datawords, UART2..5 1), the driver reads PFIFO's size fields at run time anyway;
+// the behaviour (watermark flags, clearing sequences) is the Kinetis UART chapter, "Universal
+// Asynchronous Receiver/Transmitter (UART)", and the underflow rule is as NXP's SDK driver for this part
+// applies it (fsl_uart.c, UART_ClearStatusFlags: "Read base->D may cause receiver underflow when there
+// are no valid data": RXUF cleared, then CFIFO RXFLUSH, "otherwise FIFO pointer will be in unknown
+// state"; the same module's chapter in the K20 Sub-Family Reference Manual, Rev. 2, "Overrun operation",
+// on RXFLUSH and RXUF). The K64 reference manual's own text was not reachable from here: docs/firmware.md's
+// board-only list says what this leaves unverified.
+namespace uart {
+constexpr std::uintptr_t kPfifo = 0x10;  // TXFE [7], TXFIFOSIZE [6:4] (ro), RXFE [3], RXFIFOSIZE [2:0] (ro)
+constexpr std::uintptr_t kCfifo =
+    0x11;  // TXFLUSH [7], RXFLUSH [6] (write 1: flush, read 0), RXOFE [2], TXOFE [1], RXUFE [0]
+constexpr std::uintptr_t kSfifo = 0x12;   // TXEMPT [7], RXEMPT [6] (ro), RXOF [2], TXOF [1], RXUF [0] (w1c)
+constexpr std::uintptr_t kTwfifo = 0x13;  // TXWATER: TDRE while TCFIFO <= TXWATER (must be < the TX depth)
+constexpr std::uintptr_t kTcfifo = 0x14;  // TXCOUNT (ro): datawords in the TX FIFO (the shifter not counted)
+constexpr std::uintptr_t kRwfifo = 0x15;  // RXWATER: RDRF while RCFIFO >= RXWATER (reset 1; 1..depth)
+constexpr std::uintptr_t kRcfifo = 0x16;  // RXCOUNT (ro): datawords in the RX FIFO
+constexpr std::uint8_t kPfifoTxfe = 1u << 7;
+constexpr std::uint8_t kPfifoRxfe = 1u << 3;
+constexpr unsigned kPfifoTxSizeShift = 4;  // 3-bit codes, uart_fifo_depth() decodes them
+constexpr std::uint8_t kPfifoSizeMask = 0x7;
+constexpr std::uint8_t kCfifoTxflush = 1u << 7;
+constexpr std::uint8_t kCfifoRxflush = 1u << 6;
+constexpr std::uint8_t kSfifoRxuf = 1u << 0;
+constexpr std::uint8_t kC1Ilt = 1u << 2;   // idle character bit count starts after the stop bit
+constexpr std::uint8_t kC2Ilie = 1u << 4;  // interrupt on S1 IDLE
+constexpr std::uint8_t kS1Idle = 1u << 4;  // the line idle for a character after a received one
+constexpr std::uint8_t kS1Nf = 1u << 2;
+constexpr std::uint8_t kS1Pf = 1u << 0;
+// Rules the driver follows (the chapter's register descriptions):
+//  - PFIFO TXFE/RXFE change only while C2 TE/RE are 0, and the FIFOs are flushed (CFIFO) right after.
+//  - S1 RDRF, IDLE, OR, NF, FE, PF clear by reading S1 with the flag set, then reading D; TDRE by reading
+//    S1 with it set, then writing D (with the FIFO: until TCFIFO is above TXWATER).
+//  - Reading D with the RX FIFO empty is an underflow (SFIFO RXUF) that leaves the FIFO pointers
+//    misaligned: the receive FIFO must be flushed (CFIFO RXFLUSH); RXUF is cleared by writing 1.
+//  - Writing D with the TX FIFO full loses the byte (SFIFO TXOF): at most depth - TCFIFO writes.
+//  - S1 OR: a character completed while the RX FIFO was full; it is lost.
+}  // namespace uart
+
 // --- Chapter "Serial Peripheral Interface (SPI)" (the DSPI). SPI0 at 0x4002_C000, SPI1 at
 // 0x4002_D000, clocked by the bus clock.
 namespace spi {
@@ -396,6 +439,7 @@ static_assert(mcg::kC7 == 0x4006'400C && mcg::kS == 0x4006'4006);
 static_assert(wdog::kUnlock == 0x4005'200E);
 static_assert(pit::ldval(0) == 0x4003'7100 && pit::tflg(0) == 0x4003'710C);
 static_assert(uart::kUart0 + uart::kC4 == 0x4006'A00A && uart::kUart0 + uart::kD == 0x4006'A007);
+static_assert(uart::kUart0 + uart::kPfifo == 0x4006'A010 && uart::kUart0 + uart::kRcfifo == 0x4006'A016);
 static_assert(spi::kSpi1 + spi::kPushr == 0x4002'D034 && spi::kSpi1 + spi::kSr == 0x4002'D02C);
 static_assert(ftm::kFtm2 + ftm::kQdctrl == 0x4003'A080 && ftm::kFtm0 + ftm::cnv(2) == 0x4003'8020);
 static_assert(port::pcr(port::kPortC, 18) == 0x4004'B048 && port::isfr(port::kPortC) == 0x4004'B0A0);

@@ -55,6 +55,29 @@ class RingBuffer {
     head_.store(head + static_cast<std::uint32_t>(n), std::memory_order_release);
     return n;
   }
+  /// Producer side, for an interrupt handler emptying a FIFO: up to n bytes from get(), as many as fit,
+  /// with one index load and one store for all of them (no copy through a buffer). Returns how many were
+  /// taken; get() is called exactly that many times.
+  template <typename Get>
+  std::size_t push_from(std::size_t n, Get get) {
+    const std::uint32_t head = head_.load(std::memory_order_relaxed);
+    const std::size_t room = N - (head - tail_.load(std::memory_order_acquire));
+    const std::size_t k = n < room ? n : room;
+    for (std::size_t i = 0; i < k; ++i) data_[(head + i) & (N - 1)] = get();
+    head_.store(head + static_cast<std::uint32_t>(k), std::memory_order_release);
+    return k;
+  }
+  /// Consumer side, for an interrupt handler filling a FIFO: up to max bytes, oldest first, to put(byte),
+  /// with one index load and one store for all of them. Returns how many were handed over.
+  template <typename Put>
+  std::size_t pop_to(std::size_t max, Put put) {
+    const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t waiting = head_.load(std::memory_order_acquire) - tail;
+    const std::size_t k = max < waiting ? max : waiting;
+    for (std::size_t i = 0; i < k; ++i) put(data_[(tail + i) & (N - 1)]);
+    tail_.store(tail + static_cast<std::uint32_t>(k), std::memory_order_release);
+    return k;
+  }
   /// Consumer side, many bytes: up to out.size() (at most two memcpy, one index store). An empty ring,
   /// the main loop's common case, returns before any copy is set up (the copy is out of line).
   std::size_t pop(std::span<std::uint8_t> out) {
