@@ -25,17 +25,17 @@ import cycle_budget as cb  # noqa: E402
 
 COND = re.compile(r"^b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)(\.[nw])?$")
 
-# Entry function and branch decisions of each path (A..G: docs/performance.md, "With the K64F drivers").
+# Entry function and branch decisions of each path (A, C..G: docs/performance.md, "With the K64F drivers";
+# there is no B: the batch A starts is detached, the DMA raises CE and arms the pin at its end).
 PATHS = {
     "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "TTNT" "NTTNN" "TN" "N"),
-    "B_dma_start_tx_done": ("DMA0_IRQHandler", "N" "T" "NTT" "TTNT" "TN" "N" "NNNN"),
-    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "TTTT" "T" "TN" "N"),
-    "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "TTTT" "NN" "NTT" "N"),
-    "D_dma_finish_done_rx": ("DMA0_IRQHandler", "N" "T" "NNT" "N" "NTTNT" "NNNN"),
-    "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TTNTTNN" "NTNN"),
-    "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "TTNN" "NTT" "N"),
-    "F_dma_probe_done_read": ("DMA0_IRQHandler", "N" "T" "NTN" "NNN" "T" "NTT" "N"),
-    "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "TTTTN" "T" "NTTNT" "NTNN"),
+    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "TTTTT" "T" "TTNT" "N"),
+    "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "TTTTT" "NN" "NTNNT" "N"),
+    "D_dma_finish_done_rx": ("DMA0_IRQHandler", "N" "T" "NNT" "N" "NTTNT" "NNNT"),
+    "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TTNTTNN" "NTNT"),
+    "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "TTNN" "NTNNT" "N"),
+    "F_dma_probe_done_read": ("DMA0_IRQHandler", "N" "T" "NT" "N" "NNN" "T" "NTNNT" "N"),
+    "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "TTTTN" "T" "NTTNT" "NTNT"),
     "send_w29": ("Nrf24Radio::send", "NNTNT" + "T" * 6 + "N" + "T"),
     "send_w13": ("Nrf24Radio::send", "NNTNT" + "TT" + "N" + "T"),
     "receive_w28": ("Nrf24Radio::receive", "TNT" + "T" * 6 + "N"),

@@ -258,6 +258,11 @@ class Harness {
     for (;;) {
       if (step.ce == Nrf24Sequencer::Ce::kLow) chip.set_ce(false);
       if (step.ce == Nrf24Sequencer::Ce::kHigh) chip.set_ce(true);
+      if (step.action == Nrf24Sequencer::Action::kRunDetached) {
+        chip.transfer(seq.batch());
+        chip.set_ce(true);  // the engine raises CE (and arms the pin) when the batch is over
+        return;
+      }
       if (step.action != Nrf24Sequencer::Action::kRun) return;
       chip.transfer(seq.batch());
       step = seq.batch_done(now_ms);
@@ -349,7 +354,7 @@ TEST(Nrf24Sequencer, SendsAPayloadWithCeHighUntilTxDsThenListensAgain) {
   ASSERT_TRUE(h.start());
   const int before = h.chip.batches;
   ASSERT_TRUE(h.send(payload(29, 7)));
-  EXPECT_EQ(h.chip.batches - before, 1);  // W CONFIG (PTX) + W_TX_PAYLOAD in one batch
+  EXPECT_EQ(h.chip.batches - before, 1);  // W CONFIG (PTX) + W_TX_PAYLOAD in one (detached) batch
   ASSERT_EQ(h.chip.on_air.size(), 1u);
   EXPECT_EQ(h.chip.on_air[0], payload(29, 7));
   EXPECT_TRUE(h.chip.ce());  // held high: no pulse to time
@@ -494,9 +499,12 @@ TEST(Nrf24Sequencer, APayloadReceivedAsTheChipSwitchesToTransmitIsNotLost) {
   // The packet lands just before CE goes low for the switch to PTX: RX_DR is set, and masked in PTX.
   h.chip.before_ce_low = [&] { ASSERT_TRUE(h.chip.deliver(payload(11, 40))); };
   ASSERT_TRUE(h.send(payload(3, 1)));
-  EXPECT_EQ(h.received(), std::vector<Bytes>{payload(11, 40)});
   EXPECT_EQ(h.chip.on_air.size(), 1u);
-  h.end_transmission(true);
+  EXPECT_FALSE(h.chip.irq_low());  // RX_DR masked in PTX: the transmission is not cut short
+  EXPECT_EQ(h.chip.rx_fifo(), 1u);
+  EXPECT_TRUE(h.received().empty());
+  h.end_transmission(true);  // the batch back to PRX sees the RX FIFO through its R_RX_PL_WID
+  EXPECT_EQ(h.received(), std::vector<Bytes>{payload(11, 40)});
   h.expect_idle_listening();
   EXPECT_EQ(h.chip.on_air.size(), 1u);
 }

@@ -33,6 +33,9 @@ bool Nrf24Radio::start() {
   delay_us(5'000);  // power down -> standby (1.5 ms with a crystal; margin)
   pins_.ce.set();   // receive mode
   seq_.started();
+  // A detached batch's end: CE high, then the IRQ pin's interrupt armed (arm_pin(true)'s PCR value).
+  spi_.set_detached_end(pins_.ce.gpio + reg::gpio::kPsor, pins_.ce.mask(),
+                        reg::port::pcr(pins_.irq.port, pins_.irq.pin), armed_pcr());
   enable_irq(spi_.completion_irq(), kIrqPriority);
   arm_pin(true);
   enable_irq(reg::irq::kPortC, kIrqPriority);
@@ -58,13 +61,17 @@ void Nrf24Radio::pend_service() {
   pend_irq(reg::irq::kPortC);
 }
 
+std::uint32_t Nrf24Radio::armed_pcr() {
+  return reg::port::pcr_mux(1) | reg::port::kPcrPe | reg::port::kPcrPs | reg::port::kPcrIsf |
+         reg::port::kPcrIrqcLogicZero;
+}
+
 void Nrf24Radio::arm_pin(bool armed) const {
   // The pin's PCR with ISF written 1 (cleared): with IRQC = 0 the level interrupt is off while batches
   // run; armed again (IRQC = logic zero) while the pin is still low, the flag sets and the handler
   // runs again at once.
-  reg::r32(reg::port::pcr(pins_.irq.port, pins_.irq.pin)) = reg::port::pcr_mux(1) | reg::port::kPcrPe |
-                                                            reg::port::kPcrPs | reg::port::kPcrIsf |
-                                                            (armed ? reg::port::kPcrIrqcLogicZero : 0u);
+  reg::r32(reg::port::pcr(pins_.irq.port, pins_.irq.pin)) =
+      armed ? armed_pcr() : armed_pcr() & ~reg::port::kPcrIrqcLogicZero;
 }
 
 void Nrf24Radio::apply(Nrf24Sequencer::Step step) {
@@ -75,6 +82,12 @@ void Nrf24Radio::apply(Nrf24Sequencer::Step step) {
       batch_running_ = true;
       const SpiBatch& batch = seq_.batch();
       spi_.begin(batch.out, batch.in, batch.frames);
+      break;
+    }
+    case Nrf24Sequencer::Action::kRunDetached: {
+      // No completion interrupt: the DMA raises CE and arms the pin when the batch is over.
+      const SpiBatch& batch = seq_.batch();
+      spi_.begin(batch.out, batch.in, batch.frames, true);
       break;
     }
     case Nrf24Sequencer::Action::kIdle:

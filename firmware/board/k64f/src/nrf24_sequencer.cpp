@@ -107,7 +107,8 @@ void Nrf24Sequencer::started() {
 
 bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wake) {
   wake = false;
-  if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || tx_.full()) {
+  const std::uint32_t waiting = tx_.size() - (tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u);
+  if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
     add(dropped_, 1);
     return false;
   }
@@ -150,6 +151,9 @@ Nrf24Sequencer::Step Nrf24Sequencer::service(bool irq_asserted, std::uint32_t no
   if (mode_ == Mode::kStandby) return {Action::kIdle, Ce::kKeep};
   if (busy_) return {Action::kBusy, Ce::kKeep};
   if (mode_ == Mode::kTx) {
+    // A detached batch switched to PTX (the only way into it) and is over by now: its slot is free. Every
+    // later batch starts from here or from a batch_done() after here, so only this entry settles it.
+    settle_tx_pop();
     // In PTX only TX_DS and MAX_RT reach the pin (RX_DR is masked): the transmission is over.
     const bool timeout = !irq_asserted && timed_out(now_ms);
     if (irq_asserted || timeout) return finish_tx(timeout, now_ms, Ce::kKeep);
@@ -191,7 +195,6 @@ Nrf24Sequencer::Step Nrf24Sequencer::batch_done(std::uint32_t now_ms) {
       }
       break;
     }
-    case Flight::kStartTx:
     case Flight::kOther:
     case Flight::kNone:
       break;
@@ -266,19 +269,21 @@ Nrf24Sequencer::Step Nrf24Sequencer::clear_flags(std::uint8_t flags, Ce ce) {
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::start_tx(std::uint32_t now_ms) {
-  // CE low (Standby-I), W CONFIG (PTX), W_TX_PAYLOAD (send() wrote it), R_RX_PL_WID; CE high afterwards.
+  // CE low (Standby-I), W CONFIG (PTX), W_TX_PAYLOAD (send() wrote it); CE high afterwards, raised by the
+  // engine, which also arms the IRQ pin: detached, no batch_done(). Until CE is high nothing can need the
+  // sequencer (the payload is not on air yet, send() does not wake it while a payload is on air, the
+  // timeout is 10 ms away), and a packet that arrived just before CE went low stays in the RX FIFO with
+  // RX_DR set, masked in PTX: the batch that switches back to PRX reads it (its R_RX_PL_WID).
   TxSlot& slot = tx_.front();
   std::uint32_t* f = slot.frames.data();
   f[kTxPayloadAt - 2] = more(nrf24::kCmdWriteRegister | nrf24::kRegConfig);
   f[kTxPayloadAt - 1] = last(nrf24::kConfigTx);
-  put_tail(f + kTxPayloadAt + 1 + slot.size);
   mode_ = Mode::kTx;
   tx_started_ms_.store(now_ms, std::memory_order_relaxed);
   on_air_.store(true, std::memory_order_relaxed);
-  pop_tx_after_ = true;
-  ce_high_after_ = true;
-  return run(Flight::kStartTx, Ce::kLow, f + kTxPayloadAt - 2, misc_in_.data(),
-             2u + 1u + slot.size + kTailFrames);
+  tx_pop_pending_.store(true, std::memory_order_relaxed);
+  batch_ = {f + kTxPayloadAt - 2, misc_in_.data(), 2u + 1u + slot.size};
+  return {Action::kRunDetached, Ce::kLow};
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::finish_tx(bool timeout, std::uint32_t now_ms, Ce ce) {

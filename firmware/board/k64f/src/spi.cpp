@@ -51,6 +51,33 @@ void Spi::start() {
   r32(base_ + spi::kMcr) = spi::kMcrMstr | spi_dma::kMcrPcsisPcs0;  // HALT = 0: running
 }
 
+void Spi::set_detached_end(std::uintptr_t address0, std::uint32_t value0, std::uintptr_t address1,
+                           std::uint32_t value1) {
+  end_values_[0] = value0;
+  end_values_[1] = value1;
+  const std::uintptr_t addresses[2] = {address0, address1};
+  for (unsigned i = 0; i < 2; ++i) {
+    // One 32-bit transfer, started by a link; SADDR/DADDR do not move (offsets 0), CITER reloads from BITER
+    // at the end, so the TCD serves every detached batch unchanged. The first links on to the second.
+    const unsigned channel = dma_.end_channels[i];
+    const std::uintptr_t t = dma::tcd(channel);
+    r8(dmamux::chcfg(channel)) = 0;  // no request source: started by links only
+    r32(t + dma::kTcdSaddr) = reinterpret_cast<std::uintptr_t>(&end_values_[i]);
+    r16(t + dma::kTcdSoff) = 0;
+    r16(t + dma::kTcdAttr) = dma::kAttr32Bit;
+    r32(t + dma::kTcdNbytes) = 4;
+    r32(t + dma::kTcdSlast) = 0;
+    r32(t + dma::kTcdDaddr) = addresses[i];
+    r16(t + dma::kTcdDoff) = 0;
+    r16(t + dma::kTcdCiter) = 1;
+    r32(t + dma::kTcdDlastsga) = 0;
+    r16(t + dma::kTcdBiter) = 1;
+    r16(t + dma::kTcdCsr) =
+        i == 0 ? static_cast<std::uint16_t>(dma::kCsrMajorelink | dma::csr_majorlinkch(dma_.end_channels[1]))
+               : 0;
+  }
+}
+
 void Spi::transfer_blocking(const std::uint32_t* out, std::uint32_t* in, std::size_t frames) {
   begin(out, in, frames);
   while ((r16(dma::tcd(dma_.rx_channel) + dma::kTcdCsr) & dma::kCsrDone) == 0) {

@@ -3,7 +3,8 @@
 // J6[4] PTD4 CSN as SPI1_PCS0, J6[5] PTD5 SCK, J6[6] PTD6 MOSI, J6[7] PTD7 MISO; as GPIOs: J6[3] PTB20 CE,
 // J6[8] PTC18 IRQ; pin labels from the FRDM-K64F schematic as NXP's board files name them; PTD4's ALT7 is
 // SPI1_PCS0 in the K64 data sheet's signal multiplexing table), its SPI on eDMA channels 0 (receive,
-// requested by SPI1 through DMAMUX channel 0) and 1 (transmit, linked), and the
+// requested by SPI1 through DMAMUX channel 0), 1 (transmit, linked) and 2, 3 (a detached batch's end:
+// CE high, the IRQ pin armed), and the
 // main loop that runs an application's tick once per millisecond of the PIT clock.
 //
 // Context: main() only.
@@ -27,7 +28,10 @@ inline constexpr Nrf24Pins kRadioPins{
 /// The radio header's SPI instance. The receive channel is 0: Nrf24Radio's handler is DMA0_IRQHandler.
 inline Spi make_radio_spi() {
   return Spi{reg::spi::kSpi1, reg::sim::kScgc6Spi1,
-             Spi::Dma{.request_source = reg::dmamux::kSourceSpi1, .rx_channel = 0, .tx_channel = 1}};
+             Spi::Dma{.request_source = reg::dmamux::kSourceSpi1,
+                      .rx_channel = 0,
+                      .tx_channel = 1,
+                      .end_channels = {2, 3}}};
 }
 
 /// Configures the SPI1 pins of header J6 (the radio driver configures CE/IRQ itself).

@@ -13,9 +13,10 @@
 // Context: send(), receive(), counters() and poll() from the main loop; the SPI batches are started from
 // the PORTC interrupt (the IRQ pin, a level-low interrupt, or pended by send()/poll()) and from the eDMA
 // completion interrupt of the batch before, both at priority 3, so they never preempt each other. While
-// batches run the pin's interrupt is off; it is armed again when the sequencer goes idle. One instance per
-// image (the handlers find it through a static pointer); the SPI's receive DMA channel must be 0 (its
-// handler is DMA0_IRQHandler).
+// batches run the pin's interrupt is off; it is armed again when the sequencer goes idle (by the eDMA itself,
+// with CE high, at the end of the detached batch that switches to PTX). One instance per image (the handlers
+// find it through a static pointer); the SPI's receive DMA channel must be 0 (its handler is
+// DMA0_IRQHandler).
 
 #include <cstddef>
 #include <cstdint>
@@ -69,6 +70,7 @@ class Nrf24Radio final : public hal::Radio {
  private:
   static void pend_service();
   void apply(Nrf24Sequencer::Step step);
+  static std::uint32_t armed_pcr();
   void arm_pin(bool armed) const;
   void transfer_blocking(const SpiBatch& batch);
 

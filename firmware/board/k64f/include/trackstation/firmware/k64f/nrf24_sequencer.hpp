@@ -133,9 +133,12 @@ class Nrf24Sequencer {
 
   /// Where CE goes before the step's batch starts (or, for kIdle, now).
   enum class Ce : std::uint8_t { kKeep, kLow, kHigh };
-  /// kRun: apply ce, start batch, call batch_done() when it is over. kIdle: apply ce; nothing runs until
-  /// the next service(). kBusy: a batch is running; its batch_done() will look at everything again.
-  enum class Action : std::uint8_t { kBusy, kRun, kIdle };
+  /// kRun: apply ce, start batch(), call batch_done() when it is over. kRunDetached: apply ce, start
+  /// batch(); when it is over the engine itself raises CE and arms the IRQ pin, and no batch_done() follows:
+  /// the sequencer is idle at once (used for the switch to PTX, after which nothing can ask for a service
+  /// until the transmission ends). kIdle: apply ce; nothing runs until the next service(). kBusy: a batch
+  /// is running; its batch_done() will look at everything again.
+  enum class Action : std::uint8_t { kBusy, kRun, kRunDetached, kIdle };
   /// What the board does next; for kRun the batch is batch().
   struct Step {
     Action action = Action::kIdle;
@@ -196,7 +199,7 @@ class Nrf24Sequencer {
 
  private:
   enum class Mode : std::uint8_t { kStandby, kRx, kTx };
-  enum class Flight : std::uint8_t { kNone, kOther, kRead, kStartTx, kFinishTx };
+  enum class Flight : std::uint8_t { kNone, kOther, kRead, kFinishTx };
 
   struct TxSlot {
     std::uint8_t size = 0;
@@ -255,9 +258,18 @@ class Nrf24Sequencer {
   std::uint8_t read_width_ = 0;
   RxSlot* read_slot_ = nullptr;
   bool pop_tx_after_ = false;
+  std::atomic<bool> tx_pop_pending_{false};  // written by the ISR, read by send()
+  void settle_tx_pop() {
+    if (tx_pop_pending_.load(std::memory_order_relaxed)) {
+      tx_pop_pending_.store(false, std::memory_order_relaxed);
+      tx_.commit_pop();
+    }
+  }
   bool ce_high_after_ = false;
 
-  Queue<TxSlot, kTxQueue> tx_;
+  // One slot more than kTxQueue: the slot of the payload a detached batch is still writing to the chip,
+  // freed at the sequencer's next entry (tx_pop_pending_).
+  Queue<TxSlot, kTxQueue + 1> tx_;
   Queue<RxSlot, kRxQueue> rx_;
   RxSlot rx_scratch_;                                  // a payload read while rx_ is full
   std::array<std::uint32_t, kRxFrames> read_out_{};    // R_RX_PAYLOAD + NOPs, prefilled

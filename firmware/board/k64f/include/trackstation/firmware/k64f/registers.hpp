@@ -365,6 +365,10 @@ constexpr std::uint16_t iter_linkch(unsigned channel) {
 }
 constexpr std::uint16_t kIterMaxLinked = 0x1FF;
 constexpr std::uint16_t kCsrDone = 1u << 7;
+constexpr std::uint16_t kCsrMajorelink = 1u << 5;  // at the major loop's end, START channel MAJORLINKCH
+constexpr std::uint16_t csr_majorlinkch(unsigned channel) {
+  return static_cast<std::uint16_t>((channel & 0xFu) << 8);
+}
 constexpr std::uint16_t kCsrDreq = 1u << 3;  // clear ERQ when the major loop ends
 constexpr std::uint16_t kCsrIntmajor = 1u << 1;
 }  // namespace dma

@@ -11,7 +11,10 @@
 // through the DMAMUX, moves POPR to memory and at the end of each of its minor loops but the last starts the
 // transmit channel (channel link), which writes the next frame to PUSHR; begin() writes the first frame
 // itself. SPI1 has a single DMA request source for both directions, which is why the transmit side is linked
-// rather than requested. The receive channel's major loop end raises its interrupt: the batch is over.
+// rather than requested. The receive channel's major loop end raises its interrupt: the batch is over. A
+// detached batch raises no interrupt: its major loop end starts the first of two more channels (major
+// link), which writes one word to a register and starts the second, which writes another (the radio: CE
+// high, then the IRQ pin's interrupt armed).
 //
 // Context: begin() and acknowledge() from the one interrupt priority that owns the device (and start-up);
 // the buffers must stay untouched until the batch is over.
@@ -29,6 +32,7 @@ class Spi {
     std::uint8_t request_source;  ///< the DSPI's DMAMUX source (reg::dmamux::kSourceSpi1)
     unsigned rx_channel;          ///< eDMA channel for POPR -> memory; its IRQ is the completion interrupt
     unsigned tx_channel;          ///< eDMA channel for memory -> PUSHR, started by the rx channel's link
+    unsigned end_channels[2];     ///< the two channels a detached batch's end starts, one after the other
   };
 
   /// base: reg::spi::kSpi0..2; clock_gate: its SIM_SCGC6 bit.
@@ -38,13 +42,21 @@ class Spi {
   /// Clock gates (DSPI, DMAMUX, eDMA), master mode, CTAR0 as above, RFDF as a DMA request, the TCD fields
   /// that never change, the DMAMUX channel.
   void start();
-  /// Starts a batch of frames (1..511): out[i] goes to PUSHR, POPR of that frame to in[i].
-  void begin(const std::uint32_t* out, std::uint32_t* in, std::size_t frames) {
+  /// The writes at the end of a detached batch: value0 to address0, then value1 to address1 (32-bit).
+  /// After start(), before the first detached batch.
+  void set_detached_end(std::uintptr_t address0, std::uint32_t value0, std::uintptr_t address1,
+                        std::uint32_t value1);
+  /// Starts a batch of frames (1..511): out[i] goes to PUSHR, POPR of that frame to in[i]. detached: no
+  /// interrupt at its end but the two set_detached_end() writes.
+  void begin(const std::uint32_t* out, std::uint32_t* in, std::size_t frames, bool detached = false) {
     using namespace reg;
     const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
     const auto n = static_cast<std::uint16_t>(frames);
     r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.rx_channel);
     r32(rx + dma::kTcdDaddr) = reinterpret_cast<std::uintptr_t>(in);
+    r16(rx + dma::kTcdCsr) = detached ? static_cast<std::uint16_t>(dma::kCsrDreq | dma::kCsrMajorelink |
+                                                                   dma::csr_majorlinkch(dma_.end_channels[0]))
+                                      : static_cast<std::uint16_t>(dma::kCsrIntmajor | dma::kCsrDreq);
     if (n > 1) {
       const std::uintptr_t tx = dma::tcd(dma_.tx_channel);
       r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.tx_channel);
@@ -73,6 +85,7 @@ class Spi {
   std::uintptr_t base_;
   std::uint32_t clock_gate_;
   Dma dma_;
+  std::uint32_t end_values_[2] = {0, 0};  // the detached end's source words (read by the DMA)
 };
 
 }  // namespace ts::firmware::k64f
