@@ -107,7 +107,11 @@ void Nrf24Sequencer::started() {
 
 bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wake) {
   wake = false;
-  const std::uint32_t waiting = tx_.size() - (tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u);
+  // The flag before the size: an interrupt that frees the slot between the two makes `waiting` one short
+  // at worst (a payload more is queued, which the fourth slot holds), never one too many (a refusal).
+  const std::uint32_t on_its_way = tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u;
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  const std::uint32_t waiting = tx_.size() - on_its_way;
   if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
     add(dropped_, 1);
     return false;
