@@ -15,14 +15,18 @@
 #include <QLineEdit>
 #include <QPushButton>
 #include <QScreen>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QSignalSpy>
+#include <QSplitter>
 #include <QTemporaryDir>
 #include <QTest>
 
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
 #include "trackstation/logs/replay.hpp"
+#include "trackstation/test_support/plot_checks.hpp"
 #include "trackstation/test_support/test_support.hpp"
 #include "trackstation/ui/live_plots.hpp"
 #include "trackstation/ui/trajectory_designer.hpp"
@@ -479,6 +483,113 @@ TEST_F(GuiTest, LayoutConnectionAndTrajectoryArePersisted) {
   auto* again = window_->findChild<QDockWidget*>(QStringLiteral("dock_events"));
   ASSERT_NE(again, nullptr);
   EXPECT_TRUE(again->isHidden());
+}
+
+// The first start's layout at the window sizes `trackstation gui` uses (1600x1000, the docs'
+// screenshot) and a smaller screen's: every side panel fits its column's width (the link-health
+// table had columns cut off), the small panels their height, and the designer's preview plots
+// show legible tick and axis labels; the plots stack when the preview is taller than wide.
+class GuiLayoutTest : public GuiTest, public ::testing::WithParamInterface<QSize> {};
+
+TEST_P(GuiLayoutTest, FirstStartLayoutShowsEveryPanelWithoutClipping) {
+  WindowOptions o;
+  o.settings = settings_.get();  // empty: the first start
+  o.log_dir = dir_.filePath("logs");
+  window_ = std::make_unique<MainWindow>(o);
+  window_->resize(GetParam());  // as gui_command does before show()
+  window_->show();
+  QString error;
+  ASSERT_TRUE(
+      window_->load_trajectory(QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json"), &error))
+      << error.toStdString();
+  connect_simulated();
+  // The link table at its widest: round trips measured (the panels refresh every 250 ms).
+  ASSERT_TRUE(wait_until([&] {
+    const auto* s = window_->controller().session();
+    return s != nullptr && s->stats().robot.rtt_last_ms.has_value() && s->stats().robot.rtt_mean_ms();
+  }));
+  QTest::qWait(300);
+  ASSERT_EQ(window_->size(), GetParam());
+
+  for (const char* name : {"dock_connection", "dock_robot", "dock_link", "dock_run", "dock_designer"}) {
+    const auto* scroll = window_->findChild<QScrollArea*>(QLatin1String(name) + QStringLiteral("_scroll"));
+    ASSERT_NE(scroll, nullptr) << name;
+    const QSize need = scroll->widget()->minimumSizeHint();
+    EXPECT_LE(need.width(), scroll->viewport()->width()) << name;
+    EXPECT_FALSE(scroll->horizontalScrollBar()->isVisible()) << name;
+    // The small panels are shown whole; the designer's form scrolls inside the designer.
+    if (std::string(name) != "dock_designer") {
+      EXPECT_FALSE(scroll->verticalScrollBar()->isVisible())
+          << name << " needs " << scroll->widget()->sizeHint().height() << " px, has "
+          << scroll->viewport()->height();
+    }
+  }
+  // The side columns leave the plots most of the window.
+  EXPECT_GE(window_->centralWidget()->width(), window_->width() * 36 / 100);
+
+  auto* path = child<QCustomPlot>("designer_path_plot");
+  auto* timeline = child<QCustomPlot>("designer_timeline_plot");
+  auto* plots = child<QSplitter>("designer_plots");
+  ASSERT_TRUE(path != nullptr && timeline != nullptr && plots != nullptr);
+  EXPECT_EQ(plots->orientation(), plots->height() > plots->width() ? Qt::Vertical : Qt::Horizontal);
+  EXPECT_EQ(test_support::label_collisions(*path), "");
+  EXPECT_EQ(test_support::label_collisions(*timeline), "");
+
+  // The user gives the preview most of the designer's height (the splitter's handle): the plots
+  // stack when that makes them taller than wide, and stay legible.
+  auto* split = child<QSplitter>("designer_splitter");
+  ASSERT_NE(split, nullptr);
+  ASSERT_EQ(split->orientation(), Qt::Vertical);  // the designer is in the right column
+  split->setSizes({80, split->height() - 80});
+  QCoreApplication::processEvents();
+  EXPECT_EQ(plots->orientation(), plots->height() > plots->width() ? Qt::Vertical : Qt::Horizontal);
+  EXPECT_EQ(test_support::label_collisions(*path), "");
+  EXPECT_EQ(test_support::label_collisions(*timeline), "");
+
+  // The user narrows the right column below two plots' width: they stack, under each other.
+  auto* right = window_->findChild<QDockWidget*>(QStringLiteral("dock_run"));
+  ASSERT_NE(right, nullptr);
+  window_->resizeDocks({right}, {380}, Qt::Horizontal);
+  QCoreApplication::processEvents();
+  ASSERT_LT(plots->width(), path->minimumWidth() + timeline->minimumWidth());
+  EXPECT_EQ(plots->orientation(), Qt::Vertical);
+  EXPECT_GE(timeline->y(), path->y() + path->height());
+  EXPECT_EQ(test_support::label_collisions(*path), "");
+  EXPECT_EQ(test_support::label_collisions(*timeline), "");
+}
+
+INSTANTIATE_TEST_SUITE_P(WindowSizes, GuiLayoutTest, ::testing::Values(QSize(1600, 1000), QSize(1280, 800)),
+                         [](const ::testing::TestParamInfo<QSize>& size) {
+                           return std::to_string(size.param.width()) + "x" +
+                                  std::to_string(size.param.height());
+                         });
+
+TEST_F(GuiTest, UserResizedDocksSurviveARestart) {
+  WindowOptions o;
+  o.settings = settings_.get();
+  o.log_dir = dir_.filePath("logs");
+  window_ = std::make_unique<MainWindow>(o);
+  window_->resize(1600, 1000);
+  window_->show();
+  QCoreApplication::processEvents();
+  auto* left = window_->findChild<QDockWidget*>(QStringLiteral("dock_connection"));
+  auto* right = window_->findChild<QDockWidget*>(QStringLiteral("dock_run"));
+  ASSERT_TRUE(left != nullptr && right != nullptr);
+  const int left_first = left->width(), right_first = right->width();
+  // The user drags both columns' edges.
+  window_->resizeDocks({left, right}, {left_first + 60, right_first + 40}, Qt::Horizontal);
+  QCoreApplication::processEvents();
+  const int left_w = left->width(), right_w = right->width();
+  ASSERT_NE(left_w, left_first);
+  window_->save_settings();
+  window_.reset();
+
+  window_ = std::make_unique<MainWindow>(o);  // the saved geometry, not a first start
+  window_->show();
+  QCoreApplication::processEvents();
+  EXPECT_EQ(window_->size(), QSize(1600, 1000));
+  EXPECT_EQ(window_->findChild<QDockWidget*>(QStringLiteral("dock_connection"))->width(), left_w);
+  EXPECT_EQ(window_->findChild<QDockWidget*>(QStringLiteral("dock_run"))->width(), right_w);
 }
 
 }  // namespace

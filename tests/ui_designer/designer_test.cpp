@@ -13,6 +13,7 @@
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSplitter>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
@@ -27,6 +28,7 @@
 
 #include "trackstation/core/feasibility.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/test_support/plot_checks.hpp"
 #include "trackstation/ui/trajectory_designer.hpp"
 
 namespace ts::ui {
@@ -764,6 +766,45 @@ TEST_F(Designer, DefaultPromptIsARealMessageBox) {
 }
 
 // ---- looks -------------------------------------------------------------------------------------
+
+TEST_F(Designer, PreviewPlotsFollowTheShapeOfTheirRoomAndStayLegible) {
+  QString error;
+  ASSERT_TRUE(designer->open_file(resource("paper_square.json"), &error)) << error.toStdString();
+  auto* split = child<QSplitter>(*designer, "designer_splitter");
+  auto* plots = child<QSplitter>(*designer, "designer_plots");
+  auto* path = child<QCustomPlot>(*designer, "designer_path_plot");
+  auto* timeline = child<QCustomPlot>(*designer, "designer_timeline_plot");
+  const auto check = [&](const char* where, Qt::Orientation expected) {
+    QCoreApplication::processEvents();
+    SCOPED_TRACE(std::string(where) + ": plots " + std::to_string(plots->width()) + "x" +
+                 std::to_string(plots->height()));
+    EXPECT_EQ(plots->orientation(), expected);
+    EXPECT_EQ(test_support::label_collisions(*path), "");
+    EXPECT_EQ(test_support::label_collisions(*timeline), "");
+    // Neither plot is squeezed below its minimum (the splitter would clip it).
+    EXPECT_GE(path->width(), path->minimumWidth());
+    EXPECT_GE(timeline->width(), timeline->minimumWidth());
+    EXPECT_GE(timeline->height(), timeline->minimumHeight());
+  };
+  // Wide (the designer on its own, or in the bottom dock): side by side.
+  check("1400x860", Qt::Horizontal);
+  // A side dock's shape: editor above the preview (as the main window turns it), narrow and tall.
+  split->setOrientation(Qt::Vertical);
+  designer->resize(480, 1400);
+  split->setSizes({400, 1000});
+  check("480x1400 stacked", Qt::Vertical);
+  ASSERT_GT(plots->height(), plots->width());
+  EXPECT_GE(timeline->y(), path->y() + path->height());  // under the path, not beside it
+  // Wider than tall again, but too narrow for two plots side by side: still stacked.
+  designer->resize(400, 900);
+  split->setSizes({500, 400});
+  check("400x900", Qt::Vertical);
+  // Wider than tall and room for both: side by side.
+  designer->resize(700, 900);
+  split->setSizes({560, 340});
+  check("700x900", Qt::Horizontal);
+  EXPECT_GE(timeline->x(), path->x() + path->width());
+}
 
 TEST_F(Designer, RendersToAnImage) {
   // Set TS_DESIGNER_SCREENSHOT=dir to look at every editor (designer-<editor>.png).

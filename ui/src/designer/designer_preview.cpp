@@ -2,6 +2,7 @@
 #include "designer_preview.hpp"
 
 #include <QEvent>
+#include <QFontMetricsF>
 #include <QHeaderView>
 #include <QLabel>
 #include <QSplitter>
@@ -50,11 +51,13 @@ QString describe(core::LimitKind kind) {
 Preview::Preview(QWidget* parent) : QWidget(parent) {
   xy_ = new QCustomPlot;
   xy_->setObjectName(QStringLiteral("designer_path_plot"));
-  xy_->setMinimumSize(240, 200);
+  // Minimum sizes at the compact type sizes: the path's square with its legend, the three time
+  // rects with two legible ticks each.
+  xy_->setMinimumSize(220, 180);
   xy_->installEventFilter(this);
   timeline_ = new QCustomPlot;
   timeline_->setObjectName(QStringLiteral("designer_timeline_plot"));
-  timeline_->setMinimumSize(260, 200);
+  timeline_->setMinimumSize(220, 290);
 
   summary_ = new QLabel;
   summary_->setObjectName(QStringLiteral("designer_summary"));
@@ -71,7 +74,7 @@ Preview::Preview(QWidget* parent) : QWidget(parent) {
   list_->header()->setStretchLastSection(false);
   list_->header()->setSectionResizeMode(0, QHeaderView::Stretch);
   for (int c = 1; c < 6; ++c) list_->header()->setSectionResizeMode(c, QHeaderView::ResizeToContents);
-  list_->setMinimumHeight(90);
+  list_->setMinimumHeight(72);
   QObject::connect(list_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
     if (item != nullptr && item->data(0, Qt::UserRole).isValid()) {
       focus_on(item->data(0, Qt::UserRole).toDouble(), item->data(0, Qt::UserRole + 1).toDouble());
@@ -80,12 +83,14 @@ Preview::Preview(QWidget* parent) : QWidget(parent) {
   QObject::connect(xy_, &QCustomPlot::mouseDoubleClick, this, [this] { show_all(); });
   QObject::connect(timeline_, &QCustomPlot::mouseDoubleClick, this, [this] { show_all(); });
 
-  auto* plots = new QSplitter(Qt::Horizontal);
-  plots->addWidget(xy_);
-  plots->addWidget(timeline_);
-  plots->setStretchFactor(0, 3);
-  plots->setStretchFactor(1, 2);
-  plots->setChildrenCollapsible(false);
+  plots_ = new QSplitter(Qt::Horizontal);
+  plots_->setObjectName(QStringLiteral("designer_plots"));
+  plots_->addWidget(xy_);
+  plots_->addWidget(timeline_);
+  plots_->setStretchFactor(0, 1);
+  plots_->setStretchFactor(1, 1);
+  plots_->setChildrenCollapsible(false);
+  plots_->installEventFilter(this);
 
   auto* bottom = new QWidget;
   auto* bottom_layout = new QVBoxLayout(bottom);
@@ -94,7 +99,7 @@ Preview::Preview(QWidget* parent) : QWidget(parent) {
   bottom_layout->addWidget(list_, 1);
 
   auto* split = new QSplitter(Qt::Vertical);
-  split->addWidget(plots);
+  split->addWidget(plots_);
   split->addWidget(bottom);
   split->setStretchFactor(0, 4);
   split->setStretchFactor(1, 1);
@@ -103,15 +108,41 @@ Preview::Preview(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(split);
+  orient_plots();
 }
 
 bool Preview::eventFilter(QObject* watched, QEvent* event) {
-  if (watched == xy_ && event->type() == QEvent::Resize) rescale_path();
+  if (event->type() == QEvent::Resize) {
+    if (watched == xy_) rescale_path();
+    if (watched == plots_) orient_plots();
+  }
   return QWidget::eventFilter(watched, event);
 }
 
+void Preview::orient_plots() {
+  // The splitter's own minimum is one plot's in the direction it may turn, so a narrow room turns
+  // it (stacked) instead of widening the dock to two plots; stacked, it needs both plots' heights.
+  const QSize room = plots_->size();
+  const QSize xy_min = xy_->minimumSize(), timeline_min = timeline_->minimumSize();
+  const int side_by_side_w = xy_min.width() + timeline_min.width() + plots_->handleWidth();
+  const bool stacked = room.height() > room.width() || room.width() < side_by_side_w;
+  plots_->setOrientation(stacked ? Qt::Vertical : Qt::Horizontal);
+  const int min_w = std::max(xy_min.width(), timeline_min.width());
+  plots_->setMinimumSize(min_w, stacked ? xy_min.height() + timeline_min.height() + plots_->handleWidth()
+                                        : std::max(xy_min.height(), timeline_min.height()));
+}
+
 void Preview::rescale_path() {
-  if (xy_->axisRectCount() > 0) apply_equal_scale(*xy_, x_lo_, x_hi_, y_lo_, y_hi_);
+  if (xy_->axisRectCount() == 0) return;
+  // The legend where it leaves the larger square for the path: beside it takes about nine lines
+  // of width, below it about three and a half lines of height.
+  const double line_px = QFontMetricsF(QFont(QStringLiteral("DejaVu Sans"), 8)).lineSpacing();
+  const double w = xy_->width(), h = xy_->height();
+  set_xy_legend_below(*xy_, std::min(w - 9 * line_px, h) < std::min(w, h - 3.5 * line_px));
+  // The ticks for the equal-scale ranges at this size; the ranges again for those ticks' labels.
+  apply_equal_scale(*xy_, x_lo_, x_hi_, y_lo_, y_hi_);
+  fit_tick_counts(*xy_);
+  apply_equal_scale(*xy_, x_lo_, x_hi_, y_lo_, y_hi_);
 }
 
 void Preview::focus_on(double t_start_s, double t_end_s) {
@@ -176,6 +207,13 @@ void Preview::show_trajectory(const core::Trajectory& trajectory, const core::Fe
 
   configure_reference_xy_plot(*xy_, plot_data);
   configure_feedforward_plot(*timeline_, plot_data);
+  use_compact_style(*xy_);
+  use_compact_style(*timeline_);
+  // The ticks for the size before every replot, after the legend's own fitting (a beforeReplot
+  // slot that configure_feedforward_plot connects, and which changes the rects' heights).
+  QObject::disconnect(fit_ticks_);
+  fit_ticks_ =
+      QObject::connect(timeline_, &QCustomPlot::beforeReplot, this, [this] { fit_tick_counts(*timeline_); });
   focus_ = nullptr;  // cleared with the plot
   // Explore: the path drags and zooms both ways, the time axes (linked) horizontally.
   xy_->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);

@@ -23,6 +23,14 @@ QString hex4(quint16 v) {
   return QStringLiteral("%1").arg(v, 4, 16, QLatin1Char('0'));
 }
 
+/// Every cell's tooltip is the whole row (the left column is narrower than the four columns).
+void set_row_tooltip(QTreeWidgetItem* item) {
+  QStringList parts;
+  for (int c = 0; c < item->columnCount(); ++c)
+    if (!item->text(c).isEmpty()) parts << item->text(c);
+  for (int c = 0; c < item->columnCount(); ++c) item->setToolTip(c, parts.join(QStringLiteral(" \u2014 ")));
+}
+
 QString usb_text(const QSerialPortInfo& p) {
   if (!p.hasVendorIdentifier()) return QString();
   QString t = hex4(p.vendorIdentifier());
@@ -43,6 +51,8 @@ ConnectionPanel::ConnectionPanel(StationController& controller, QWidget* parent)
   ports_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
   ports_->header()->setStretchLastSection(true);
   ports_->setMinimumHeight(60);
+  // As tall as its rows want (not a fixed 192 px): the dock's share of the column decides the rest.
+  ports_->setSizeAdjustPolicy(QAbstractScrollArea::AdjustToContents);
   v->addWidget(ports_, 1);
 
   auto* form = new QFormLayout;
@@ -78,6 +88,7 @@ ConnectionPanel::ConnectionPanel(StationController& controller, QWidget* parent)
   auto* sim = new QTreeWidgetItem(
       {tr("Simulated robot"), tr("firmware and robot plant in-process"), QString(), QString()});
   sim->setData(0, kRoleSimulated, true);
+  set_row_tooltip(sim);
   if (!StationController::has_simulated_robot()) sim->setDisabled(true);
   ports_->addTopLevelItem(sim);
   ports_->setCurrentItem(sim);
@@ -121,7 +132,7 @@ void ConnectionPanel::refresh_ports() {
       description += QStringLiteral(" (%1)").arg(p.manufacturer());
     auto* item = new QTreeWidgetItem({p.systemLocation(), description, usb_text(p), p.serialNumber()});
     item->setData(0, kRolePath, p.systemLocation());
-    item->setToolTip(0, p.systemLocation());
+    set_row_tooltip(item);
     ports_->addTopLevelItem(item);
     if (!selected.isEmpty() && p.systemLocation() == selected) ports_->setCurrentItem(item);
   }

@@ -24,6 +24,7 @@
 #include <QScrollArea>
 #include <QScrollBar>
 #include <QSettings>
+#include <QShowEvent>
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -367,10 +368,7 @@ void MainWindow::build_docks() {
   splitDockWidget(dn, dd, Qt::Vertical);
   tabifyDockWidget(dd, dg);
   dd->raise();
-  resizeDocks({dc, dn}, {300, 470}, Qt::Horizontal);
-  resizeDocks({dc, dr, dl}, {230, 150, 320}, Qt::Vertical);
-  resizeDocks({dn, dd}, {140, 800}, Qt::Vertical);
-  resizeDocks({de}, {120}, Qt::Vertical);
+  resizeDocks({de}, {120}, Qt::Vertical);  // the side columns: apply_first_start_layout
 }
 
 void MainWindow::build_menus() {
@@ -442,28 +440,9 @@ void MainWindow::restore_settings() {
       move(avail.center() - QPoint(size.width() / 2, size.height() / 2));
     }
   }
-  if (!restoreState(settings_.value(kKeyState).toByteArray())) {
-    // First start: the side columns as wide as their widest panel wants (at least what the link
-    // health table and the designer's form need once filled: 320 and 480 px), within a quarter
-    // (left) and 37 % (right) of the window, so the plots keep the middle on a 1366 px screen too.
-    const auto wants = [this](std::initializer_list<const char*> names, int at_least) {
-      int w = at_least;
-      for (const char* name : names) {
-        if (auto* scroll = findChild<QScrollArea*>(QLatin1String(name) + QStringLiteral("_scroll")))
-          w = std::max(w, scroll->widget()->minimumSizeHint().width() +
-                              scroll->verticalScrollBar()->sizeHint().width());
-      }
-      return w;
-    };
-    auto* left = findChild<QDockWidget*>(QStringLiteral("dock_connection"));
-    auto* right = findChild<QDockWidget*>(QStringLiteral("dock_run"));
-    if (left != nullptr && right != nullptr) {
-      const int left_w = std::min(wants({"dock_connection", "dock_robot", "dock_link"}, 320), width() / 4);
-      const int right_w =
-          std::min(wants({"dock_run", "dock_designer", "dock_gains"}, 480), width() * 37 / 100);
-      resizeDocks({left, right}, {left_w, right_w}, Qt::Horizontal);
-    }
-  }
+  // First start (no saved layout): the docks are sized when the window is first shown, at the
+  // size it is shown at (the caller may resize it after construction).
+  first_layout_pending_ = !restoreState(settings_.value(kKeyState).toByteArray());
   ConnectionSpec spec;
   if (settings_.value(kKeyConnectionKind).toString() == QLatin1String("serial")) {
     spec.kind = ConnectionSpec::Kind::kSerial;
@@ -485,6 +464,61 @@ void MainWindow::restore_settings() {
     QString error;
     if (!designer_->open_file(last, &error)) events_->add(QStringLiteral("info"), error);
   }
+}
+
+void MainWindow::showEvent(QShowEvent* event) {
+  QMainWindow::showEvent(event);
+  if (first_layout_pending_) {
+    first_layout_pending_ = false;
+    apply_first_start_layout();
+  }
+}
+
+void MainWindow::apply_first_start_layout() {
+  // The side columns as wide as their widest panel needs without scrolling sideways (at least 300
+  // px on the left, 480 on the right, where the designer's form is), within a quarter (left) and 38 % (right)
+  // of the window, so the plots keep the middle on a 1280 px screen too. In each column the small panels get
+  // the height they ask for, the connection list and the designer the rest.
+  const auto scroll_of = [this](const char* dock) {
+    return findChild<QScrollArea*>(QLatin1String(dock) + QStringLiteral("_scroll"));
+  };
+  const auto wants_w = [&](std::initializer_list<const char*> docks, int at_least) {
+    int w = at_least;
+    for (const char* name : docks) {
+      if (const QScrollArea* scroll = scroll_of(name))
+        w = std::max(
+            w, scroll->widget()->minimumSizeHint().width() + scroll->verticalScrollBar()->sizeHint().width());
+    }
+    return w;
+  };
+  // The height a dock's panel asks for at the column's width (a wrapping label's lines too), its
+  // title, and `lines` more lines of text (a message that appears later).
+  const auto wants_h = [&](const char* name, int width_px, int lines) {
+    auto* d = findChild<QDockWidget*>(QLatin1String(name));
+    const QScrollArea* scroll = scroll_of(name);
+    if (d == nullptr || scroll == nullptr) return 0;
+    const QWidget* content = scroll->widget();
+    const int title = std::max(d->minimumSizeHint().height() - scroll->minimumSizeHint().height(), 0);
+    const int h =
+        content->hasHeightForWidth() ? content->heightForWidth(width_px) : content->sizeHint().height();
+    return std::max(h, content->minimumSizeHint().height()) + title + lines * fontMetrics().lineSpacing() + 4;
+  };
+  auto* dc = findChild<QDockWidget*>(QStringLiteral("dock_connection"));
+  auto* dr = findChild<QDockWidget*>(QStringLiteral("dock_robot"));
+  auto* dl = findChild<QDockWidget*>(QStringLiteral("dock_link"));
+  auto* dn = findChild<QDockWidget*>(QStringLiteral("dock_run"));
+  auto* dd = findChild<QDockWidget*>(QStringLiteral("dock_designer"));
+  if (dc == nullptr || dr == nullptr || dl == nullptr || dn == nullptr || dd == nullptr) return;
+  const int left_w = std::min(wants_w({"dock_connection", "dock_robot", "dock_link"}, 300), width() / 4);
+  const int right_w = std::min(wants_w({"dock_run", "dock_designer", "dock_gains"}, 480), width() * 38 / 100);
+  resizeDocks({dc, dn}, {left_w, right_w}, Qt::Horizontal);
+  const int robot_h = wants_h("dock_robot", left_w, 0), link_h = wants_h("dock_link", left_w, 0);
+  const int column_h = height() - menuBar()->sizeHint().height() - statusBar()->sizeHint().height();
+  resizeDocks({dc, dr, dl},
+              {std::max(column_h - robot_h - link_h, dc->minimumSizeHint().height()), robot_h, link_h},
+              Qt::Vertical);
+  const int run_h = std::min(wants_h("dock_run", right_w, 1), column_h * 3 / 10);
+  resizeDocks({dn, dd}, {run_h, std::max(column_h - run_h, dd->minimumSizeHint().height())}, Qt::Vertical);
 }
 
 void MainWindow::save_settings() {

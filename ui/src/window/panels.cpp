@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include <QDateTime>
 #include <QFormLayout>
@@ -216,21 +218,26 @@ QString loss_text(const station::NodeStats& n) {
 }
 
 QString rtt_text(const station::NodeStats& n) {
-  if (n.rtt_last_ms) {
-    QString t = QStringLiteral("%1 ms").arg(*n.rtt_last_ms, 0, 'f', 1);
-    if (const auto mean = n.rtt_mean_ms()) t += QStringLiteral(" (mean %1)").arg(*mean, 0, 'f', 1);
-    return t;
-  }
-  if (n.echo_last_ms) return QStringLiteral("<= %1 ms (echo)").arg(*n.echo_last_ms, 0, 'f', 0);
+  if (n.rtt_last_ms) return QStringLiteral("%1 ms").arg(*n.rtt_last_ms, 0, 'f', 1);
+  if (n.echo_last_ms) return QStringLiteral("\u2264 %1 ms (echo)").arg(*n.echo_last_ms, 0, 'f', 0);
   return QStringLiteral("-");
+}
+
+QString rtt_mean_text(const station::NodeStats& n) {
+  const auto mean = n.rtt_last_ms ? n.rtt_mean_ms() : std::nullopt;
+  return mean ? QStringLiteral("%1 ms").arg(*mean, 0, 'f', 1) : QStringLiteral("-");
 }
 
 }  // namespace
 
 LinkHealthPanel::LinkHealthPanel(StationController& controller, QWidget* parent)
     : QWidget(parent), controller_(controller) {
+  // One short value per cell (the mean round trip on a row of its own, the transmit count and
+  // rate on two): the table fits the left column's 240-320 px without scrolling.
   auto* v = new QVBoxLayout(this);
   auto* grid = new QGridLayout;
+  grid->setHorizontalSpacing(10);
+  grid->setColumnStretch(0, 1);
   v->addLayout(grid);
   auto header = [&](int col, const QString& text) {
     auto* l = new QLabel(QStringLiteral("<b>%1</b>").arg(text), this);
@@ -238,9 +245,9 @@ LinkHealthPanel::LinkHealthPanel(StationController& controller, QWidget* parent)
   };
   header(1, tr("Bridge"));
   header(2, tr("Robot"));
-  const QString rows[] = {tr("Bytes/s"), tr("Frames/s"), tr("Loss"), tr("Round trip")};
-  QLabel** cells[] = {bytes_, frames_, loss_, rtt_};
-  for (int r = 0; r < 4; ++r) {
+  const QString rows[] = {tr("Bytes/s"), tr("Frames/s"), tr("Loss"), tr("Round trip"), tr("  mean")};
+  QLabel** cells[] = {bytes_, frames_, loss_, rtt_, rtt_mean_};
+  for (int r = 0; r < 5; ++r) {
     grid->addWidget(new QLabel(rows[r], this), r + 1, 0);
     for (int c = 0; c < 2; ++c) {
       cells[r][c] = value_label(this);
@@ -249,13 +256,20 @@ LinkHealthPanel::LinkHealthPanel(StationController& controller, QWidget* parent)
   }
   crc_ = value_label(this);
   framing_ = value_label(this);
-  tx_ = value_label(this);
-  grid->addWidget(new QLabel(tr("CRC errors"), this), 5, 0);
-  grid->addWidget(crc_, 5, 1, 1, 2, Qt::AlignRight);
-  grid->addWidget(new QLabel(tr("Framing errors"), this), 6, 0);
-  grid->addWidget(framing_, 6, 1, 1, 2, Qt::AlignRight);
-  grid->addWidget(new QLabel(tr("Sent"), this), 7, 0);
-  grid->addWidget(tx_, 7, 1, 1, 2, Qt::AlignRight);
+  tx_frames_ = value_label(this);
+  tx_rate_ = value_label(this);
+  const std::pair<QString, QLabel*> totals[] = {{tr("CRC errors"), crc_},
+                                                {tr("Framing errors"), framing_},
+                                                {tr("Sent frames"), tx_frames_},
+                                                {tr("Sent bytes/s"), tx_rate_}};
+  int row = 6;
+  for (const auto& [name, label] : totals) {
+    grid->addWidget(new QLabel(name, this), row, 0);
+    grid->addWidget(label, row, 1, 1, 2, Qt::AlignRight);
+    ++row;
+  }
+  rtt_mean_[0]->setToolTip(tr("Mean round trip of the session's pings"));
+  rtt_mean_[1]->setToolTip(tr("Mean round trip of the session's pings"));
   crc_->setToolTip(tr("All sources together: a frame with a bad CRC does not say who sent it"));
   sparkline_ = new Sparkline(2, 120, this);
   sparkline_->set_series_color(0, QColor(0x80, 0x5a, 0xd5));
@@ -278,8 +292,9 @@ void LinkHealthPanel::refresh() {
   const station::Session* s = controller_.session();
   if (s == nullptr) {
     for (int c = 0; c < 2; ++c)
-      for (QLabel* l : {bytes_[c], frames_[c], loss_[c], rtt_[c]}) l->setText(QStringLiteral("-"));
-    for (QLabel* l : {crc_, framing_, tx_}) l->setText(QStringLiteral("-"));
+      for (QLabel* l : {bytes_[c], frames_[c], loss_[c], rtt_[c], rtt_mean_[c]})
+        l->setText(QStringLiteral("-"));
+    for (QLabel* l : {crc_, framing_, tx_frames_, tx_rate_}) l->setText(QStringLiteral("-"));
     return;
   }
   const station::SessionStats& st = s->stats();
@@ -289,11 +304,13 @@ void LinkHealthPanel::refresh() {
     frames_[c]->setText(QStringLiteral("%1").arg(nodes[c]->frames_per_s, 0, 'f', 1));
     loss_[c]->setText(loss_text(*nodes[c]));
     rtt_[c]->setText(rtt_text(*nodes[c]));
+    rtt_mean_[c]->setText(rtt_mean_text(*nodes[c]));
   }
   crc_->setText(QString::number(st.rx.crc_errors));
   crc_->setStyleSheet(st.rx.crc_errors > 0 ? QStringLiteral("color: #c05621;") : QString());
   framing_->setText(QString::number(st.rx.cobs_errors + st.rx.oversized + st.rx.too_short));
-  tx_->setText(QStringLiteral("%1 frames, %2").arg(st.tx_frames).arg(rate_text(st.tx_bytes_per_s, "B/s")));
+  tx_frames_->setText(QString::number(st.tx_frames));
+  tx_rate_->setText(rate_text(st.tx_bytes_per_s, "B/s"));
   // The sparkline every 0.5 s (two timer turns): 120 points = 60 s.
   if (++ticks_ % 2 == 0) sparkline_->push({st.bridge.frames_per_s, st.robot.frames_per_s});
 }

@@ -98,6 +98,25 @@ void configure_link_plot(QCustomPlot& plot, const LinkPlotData& data);
 /// plot at its current size (and again after the tick labels changed) so the ratio is exact.
 void apply_equal_scale(QCustomPlot& plot, double x_min, double x_max, double y_min, double y_max);
 
+/// Restyles a configured plot for a small widget on screen (the designer's preview in a side dock):
+/// the live plots' type sizes (titles 10 pt bold, axis labels 9 pt, tick labels, legends and notes
+/// 8 pt) and tighter title margins. Call after configure_* (which style for the exported figures
+/// again), then fit_tick_counts.
+void use_compact_style(QCustomPlot& plot);
+
+/// Puts the legend column of an XY plot (configure_xy_plot, configure_reference_xy_plot) under the
+/// axis rect, its entries in as many columns as the plot's width holds (below), or back beside it.
+/// A narrow plot keeps a larger square for the path with the legend below.
+void set_xy_legend_below(QCustomPlot& plot, bool below);
+
+/// Sets the tick count of every axis that shows tick labels to the most, up to the default 5, whose
+/// labels keep apart at the plot's current size (the layout is updated first, nothing is drawn):
+/// a fifth of a line between labels on a vertical axis, half a line on a horizontal one; one tick
+/// where not even two fit. Stacked time rects get equal inner heights. Call before each replot of
+/// a plot whose size changes (a resize, a new range): a QCustomPlot::beforeReplot slot, or before
+/// apply_equal_scale.
+void fit_tick_counts(QCustomPlot& plot);
+
 // ---------------------------------------------------------------------------------------------
 // Rendering.
 

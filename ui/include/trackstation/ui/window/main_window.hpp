@@ -120,11 +120,14 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent* event) override;
+  void showEvent(QShowEvent* event) override;
 
  private:
   void build_docks();
   void build_menus();
   void restore_settings();
+  /// The side columns' widths and the docks' heights for the window's size (no saved layout).
+  void apply_first_start_layout();
   void check_crash_log();
   std::optional<RunRequest> run_request(QString* error) const;
   void on_trajectory_changed();
@@ -138,6 +141,7 @@ class MainWindow : public QMainWindow {
   QSettings& settings_;
   WindowOptions options_;
   StationController controller_;
+  bool first_layout_pending_ = false;  // no saved layout: apply_first_start_layout at the first show
   LivePlots* plots_ = nullptr;
   ReplayTimeline* timeline_ = nullptr;
   TrajectoryDesigner* designer_ = nullptr;

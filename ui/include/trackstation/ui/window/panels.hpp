@@ -3,9 +3,9 @@
 //
 //   RobotPanel       robot state (idle, loaded, running, finished, aborted, fault), firmware version,
 //                    faults, link state, heartbeat age (time since the robot's last frame).
-//   LinkHealthPanel  bridge and robot separately: bytes/s, frames/s, loss %, round-trip time; CRC and
-//                    framing errors (counted once: a bad frame's sender is not known); a sparkline of
-//                    the last 60 s of frames/s per node.
+//   LinkHealthPanel  bridge and robot separately: bytes/s, frames/s, loss %, round-trip time (last
+//                    and mean); CRC and framing errors (counted once: a bad frame's sender is not
+//                    known); frames and bytes/s sent; a sparkline of the last 60 s of frames/s per node.
 //   EventsPanel      the session's and the run's events with wall-clock times (bounded list).
 //
 // The panels poll the controller's session on a 250 ms UI timer (link health is data the session
@@ -72,8 +72,8 @@ class LinkHealthPanel : public QWidget {
   void refresh();
   StationController& controller_;
   // [row][0 bridge, 1 robot]
-  QLabel *bytes_[2], *frames_[2], *loss_[2], *rtt_[2];
-  QLabel *crc_, *framing_, *tx_;
+  QLabel *bytes_[2], *frames_[2], *loss_[2], *rtt_[2], *rtt_mean_[2];
+  QLabel *crc_, *framing_, *tx_frames_, *tx_rate_;
   Sparkline* sparkline_;
   QTimer timer_;
   int ticks_ = 0;
