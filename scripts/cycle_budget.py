@@ -361,6 +361,10 @@ def summary(stats, control, totals, exclusive, by_app):
         "cobs_encode": per_call("ts::link::cobs_encode("),
         "cobs_decode": per_call("ts::link::cobs_decode("),
         "crc32c": per_call("ts::link::crc32c("),
+        # The emulated radio the applications call in the scenario (firmware/board/mps2/emulated_radio.cpp): on the
+        # board the nRF24 driver's send()/receive() take its place, and the driver estimate prices those.
+        "radio_standin_send": per_call("ts::firmware::mps2::EmulatedRadio::send("),
+        "radio_standin_receive": per_call("ts::firmware::mps2::EmulatedRadio::receive("),
     }
     ops = {k: v for k, v in ops.items() if v is not None}
     step = None
@@ -400,6 +404,9 @@ def summary(stats, control, totals, exclusive, by_app):
         budget["soft_double_cycles_per_s"] = soft[1] / budget["seconds"]
         budget["soft_double_instructions_per_s"] = soft[0] / budget["seconds"]
         budget["soft_double_percent_of_120MHz"] = 100.0 * soft[1] / budget["seconds"] / 120e6
+        standin = sum(ops[k]["cycles_total"] for k in ("radio_standin_send", "radio_standin_receive") if k in ops)
+        budget["radio_standin_cycles_per_s"] = standin / budget["seconds"]
+        budget["radio_standin_percent_of_120MHz"] = 100.0 * standin / budget["seconds"] / 120e6
     top = sorted(exclusive.items(), key=lambda kv: -kv[1][1])[:15]
     per_app = {}
     for app, table in by_app.items():
@@ -427,19 +434,16 @@ def read_traffic(path):
 
 
 def uart0_estimate(traffic, uart, exc):
-    """The bridge's UART0 interrupt cycles and count in the traced run, with the FIFOs (k64f_driver_costs.json
-    "uart0": per-interrupt and per-byte costs, depth and watermarks; its "events" says how they are counted).
-    Each frame is its own burst: to the station one first fill of `depth` bytes, then refills of
-    depth - TXWATER; from it one interrupt per RXWATER bytes and an idle-line interrupt for the tail."""
-    depth, tx_water, rx_water = uart["fifo_depth"], uart["tx_watermark"], uart["rx_watermark"]
+    """The bridge's UART0 cycles and interrupt count in the traced run (k64f_driver_costs.json "uart0": TX on the
+    eDMA, RX by the FIFO's watermark and the idle line; its "events" says how they are counted). Each frame to
+    the station is its own DMA run: one start_tx() in the main loop and one completion interrupt; each frame from
+    it one interrupt per RXWATER bytes and an idle-line interrupt for the tail."""
+    rx_water = uart["rx_watermark"]
     cycles, interrupts = 0.0, 0.0
-    frames_out, bytes_out = traffic["payloads_robot_to_bridge"], traffic["uart_bytes_to_station"]
-    if frames_out and bytes_out:
-        per_frame = bytes_out / frames_out
-        refills = 1 + max(0, math.ceil((per_frame - depth) / (depth - tx_water)))
-        interrupts += frames_out * refills
-        cycles += (frames_out * (refills * (uart["tx_interrupt_cycles"] + exc) + uart["tx_last_refill_extra_cycles"])
-                   + bytes_out * uart["tx_byte_cycles"])
+    frames_out = traffic["payloads_robot_to_bridge"]
+    if frames_out and traffic["uart_bytes_to_station"]:
+        interrupts += frames_out
+        cycles += frames_out * (uart["tx_start_cycles"] + uart["tx_dma_done_cycles"] + exc)
     frames_in, bytes_in = traffic["payloads_bridge_to_robot"], traffic["uart_bytes_from_station"]
     if frames_in and bytes_in:
         per_frame = bytes_in / frames_in
@@ -503,6 +507,10 @@ def driver_estimate(traffic, costs, budget):
     drivers = out["robot"]["driver_cycles_per_s"] + out["bridge"]["driver_cycles_per_s"]
     out["both_driver_percent_of_120MHz"] = 100.0 * drivers / 120e6
     out["both_with_drivers_percent_of_120MHz"] = 100.0 * (traced["robot"] + traced["bridge"] + drivers) / 120e6
+    # The traced work includes the emulated radio's send()/receive(), which the nRF24 estimate replaces with the
+    # board driver's own main-loop calls: counted once, the total is this.
+    out["both_with_drivers_less_radio_standin_percent_of_120MHz"] = (
+        out["both_with_drivers_percent_of_120MHz"] - budget.get("radio_standin_percent_of_120MHz", 0.0))
     return out
 
 
@@ -528,6 +536,10 @@ def markdown(result):
         lines.append("")
         lines.append("Of that, double-precision soft-float and double libm: %.0f cycles/s (%.2f %% of 120 MHz)"
                      % (b["soft_double_cycles_per_s"], b["soft_double_percent_of_120MHz"]))
+        lines.append("")
+        lines.append("Of that, the emulated radio's send/receive (on the board the nRF24 driver's, priced with the "
+                     "drivers below): %.0f cycles/s (%.2f %% of 120 MHz)"
+                     % (b["radio_standin_cycles_per_s"], b["radio_standin_percent_of_120MHz"]))
     d = result.get("k64f_drivers_estimated")
     if d:
         lines.append("")
@@ -548,10 +560,13 @@ def markdown(result):
         lines.append("Of the drivers, the nRF24 radio path (both applications, handlers and main-loop calls): %.3f %% of 120 MHz"
                      % d["both_nrf24_percent_of_120MHz"])
         lines.append("")
+        lines.append("Work and drivers with the radio counted once (the traced emulated radio's calls replaced by the "
+                     "nRF24 driver's): %.2f %% of 120 MHz" % d["both_with_drivers_less_radio_standin_percent_of_120MHz"])
+        lines.append("")
         lines.append("Driver events in the %d ms (the image's count): UART %d bytes to the station, %d from it; "
                      "radio %d payloads robot->bridge (mean %.1f bytes), %d bridge->robot (mean %.1f bytes); "
-                     "paths hand-priced in scripts/k64f_driver_costs.json; UART0 with its FIFOs: %.0f interrupts/s "
-                     "(%.0f at one per byte)"
+                     "paths hand-priced in scripts/k64f_driver_costs.json; UART0 (TX by eDMA, RX by FIFO watermark and "
+                     "idle line): %.0f interrupts/s (%.0f at one per byte)"
                      % (t["run_ms"], t["uart_bytes_to_station"], t["uart_bytes_from_station"],
                         t["payloads_robot_to_bridge"], d["payload_bytes_mean_robot_to_bridge"],
                         t["payloads_bridge_to_robot"], d["payload_bytes_mean_bridge_to_robot"],
@@ -623,8 +638,10 @@ def main():
               "under %.3g %%" % (both, b["both_bound_percent_of_120MHz"], args.max_percent))
         d = result.get("k64f_drivers_estimated")
         if d:
-            print("cycle_budget: not checked: with the K64F drivers (estimated, hand-priced) %.2f %% of 120 MHz"
-                  % d["both_with_drivers_percent_of_120MHz"])
+            print("cycle_budget: not checked: with the K64F drivers (estimated, hand-priced) %.2f %% of 120 MHz "
+                  "(%.2f %% with the emulated radio's calls, which the nRF24 estimate replaces, counted once)"
+                  % (d["both_with_drivers_percent_of_120MHz"],
+                     d["both_with_drivers_less_radio_standin_percent_of_120MHz"]))
     return 0
 
 

@@ -326,5 +326,72 @@ TEST(K64fUartFifo, FullDuplexKeepsBothStreams) {
   EXPECT_EQ(d.uart.underflows, 0);
 }
 
+/// The eDMA channel as the pump drives it: start() hands it a run of the ring, deliver() moves the run's
+/// bytes to the line as the UART's requests would (all of them: the FIFO keeps asking) and raises the
+/// completion, which the "interrupt" passes back to the pump.
+struct DmaModel {
+  const std::uint8_t* from = nullptr;
+  std::size_t n = 0;
+  int starts = 0;
+  void start(const std::uint8_t* f, std::size_t count) {
+    ASSERT_EQ(n, 0u) << "a transfer started while one is in flight";
+    ASSERT_GT(count, 0u);
+    from = f;
+    n = count;
+    ++starts;
+  }
+  template <typename Ring>
+  void deliver(UartTxDmaPump& pump, Ring& ring, std::vector<std::uint8_t>& wire) {
+    if (n == 0) return;
+    wire.insert(wire.end(), from, from + n);  // read in place, at completion time: nothing overwrote it
+    n = 0;
+    ASSERT_GT(pump.complete(ring, *this), 0u);
+  }
+};
+
+// Frames written while earlier ones are on the line, through a 16-byte ring so that runs end at the wrap
+// and the ring fills while a run is in flight: every byte once and in order, one transfer per run, and the
+// run's bytes never overwritten before the DMA read them.
+TEST(K64fUartTxDma, RunsOfTheRingGoOutInOrderAcrossTheWrapWithoutOverwrites) {
+  RingBuffer<16> ring;
+  UartTxDmaPump pump;
+  DmaModel dma;
+  std::vector<std::uint8_t> sent, wire;
+  std::uint8_t next = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    std::vector<std::uint8_t> f(static_cast<std::size_t>(1 + (frame * 5) % 13));
+    for (auto& b : f) b = next++;
+    const std::size_t taken = ring.push(std::span<const std::uint8_t>(f));  // Uart0Serial::write
+    sent.insert(sent.end(), f.begin(), f.begin() + static_cast<std::ptrdiff_t>(taken));
+    pump.kick(ring, dma);
+    if (frame % 3 != 0) dma.deliver(pump, ring, wire);  // sometimes the line is still busy at the next write
+  }
+  while (pump.in_flight() != 0) dma.deliver(pump, ring, wire);
+  EXPECT_EQ(wire, sent);
+  EXPECT_EQ(ring.size(), 0u);
+  EXPECT_LT(dma.starts, static_cast<int>(sent.size()) / 3) << "a transfer per run, not per byte";
+}
+
+// Nothing to send: no transfer; a kick while one is in flight starts nothing (the completion does).
+TEST(K64fUartTxDma, AKickStartsOnlyWhenIdleAndSomethingWaits) {
+  RingBuffer<16> ring;
+  UartTxDmaPump pump;
+  DmaModel dma;
+  EXPECT_FALSE(pump.kick(ring, dma));
+  const std::vector<std::uint8_t> a{1, 2, 3}, b{4, 5};
+  ring.push(std::span<const std::uint8_t>(a));
+  EXPECT_TRUE(pump.kick(ring, dma));
+  EXPECT_EQ(pump.in_flight(), 3u);
+  ring.push(std::span<const std::uint8_t>(b));
+  EXPECT_FALSE(pump.kick(ring, dma));
+  std::vector<std::uint8_t> wire;
+  dma.deliver(pump, ring, wire);  // completes a, starts b
+  EXPECT_EQ(pump.in_flight(), 2u);
+  dma.deliver(pump, ring, wire);
+  EXPECT_EQ(pump.in_flight(), 0u);
+  EXPECT_EQ(wire, (std::vector<std::uint8_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(dma.starts, 2);
+}
+
 }  // namespace
 }  // namespace ts::firmware::k64f

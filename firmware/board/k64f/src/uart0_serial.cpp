@@ -42,19 +42,71 @@ void Uart0Serial::start() {
   r8(kUart + uart::kRwfifo) = w.rx;
   r8(kUart + uart::kCfifo) = uart::kCfifoTxflush | uart::kCfifoRxflush;
 
+  std::uint8_t c2 = uart::kC2Te | uart::kC2Re | uart::kC2Rie | uart::kC2Ilie;
+  if (tx_mode_ == Uart0Tx::kDma) {
+    // The channel's fixed part: one byte per request (the UART's TDRE), from the ring forwards into D; at
+    // the major loop's end the request is disabled (DREQ) and the completion interrupt raised. The source
+    // address and the count are the run's (Uart0TxDma::start).
+    r32(sim::kScgc6) |= dma::kSimScgc6Dmamux;
+    r32(dma::kSimScgc7) |= dma::kSimScgc7Dma;
+    const std::uintptr_t t = dma::tcd(kUart0TxDmaChannel);
+    r16(t + dma::kTcdSoff) = 1;
+    r16(t + dma::kTcdAttr) = dma::kAttr8Bit;
+    r32(t + dma::kTcdNbytes) = 1;
+    r32(t + dma::kTcdSlast) = 0;
+    r32(t + dma::kTcdDaddr) = kUart + uart::kD;
+    r16(t + dma::kTcdDoff) = 0;
+    r32(t + dma::kTcdDlastsga) = 0;
+    r16(t + dma::kTcdCsr) = dma::kCsrIntmajor | dma::kCsrDreq;
+    r8(dmamux::chcfg(kUart0TxDmaChannel)) = 0;
+    r8(dmamux::chcfg(kUart0TxDmaChannel)) =
+        static_cast<std::uint8_t>(dmamux::kChcfgEnbl | dmamux::kSourceUart0Tx);
+    enable_irq(dma::irq_channel(kUart0TxDmaChannel), 2);
+    r8(kUart + uart::kC5) = uart::kC5Tdmas;             // TDRE requests DMA transfers, not interrupts
+    c2 = static_cast<std::uint8_t>(c2 | uart::kC2Tie);  // on for good: the DMA channel's ERQ gates it
+  }
   enable_irq(irq::kUart0RxTx, 2);
-  r8(kUart + uart::kC2) = uart::kC2Te | uart::kC2Re | uart::kC2Rie | uart::kC2Ilie;
+  r8(kUart + uart::kC2) = c2;
+}
+
+namespace {
+/// The TX DMA channel as UartTxDmaPump starts it.
+struct Uart0TxDma {
+  void start(const std::uint8_t* from, std::size_t n) const {
+    const std::uintptr_t t = dma::tcd(kUart0TxDmaChannel);
+    r8(dma::kCdne) = static_cast<std::uint8_t>(kUart0TxDmaChannel);  // the last run's DONE
+    r32(t + dma::kTcdSaddr) = reinterpret_cast<std::uintptr_t>(from);
+    r16(t + dma::kTcdCiter) = static_cast<std::uint16_t>(n);  // ELINK 0: 15-bit count (n <= kMaxRun)
+    r16(t + dma::kTcdBiter) = static_cast<std::uint16_t>(n);
+    r8(dma::kSerq) = static_cast<std::uint8_t>(kUart0TxDmaChannel);  // TDRE's requests now move bytes
+  }
+};
+}  // namespace
+
+void Uart0Serial::on_tx_dma_complete() {
+  r8(dma::kCint) = static_cast<std::uint8_t>(kUart0TxDmaChannel);
+  Uart0TxDma dma_channel;
+  tx_pump_.complete(tx_, dma_channel);
+  tx_dma_transfers_ = tx_dma_transfers_ + 1u;
 }
 
 std::size_t Uart0Serial::write(std::span<const std::uint8_t> bytes) {
   const std::size_t n = tx_.push(bytes);
-  if (n > 0) {
-    // TIE on: the handler drains the ring and turns it off when empty. C2 is also written by the
-    // handler, so the read-modify-write runs with interrupts masked.
-    const InterruptLock lock;
+  if (n > 0) start_tx();
+  return n;
+}
+
+void Uart0Serial::start_tx() {
+  // The completion interrupt (kDma) and the status interrupt (kInterrupt) also start transmissions, so
+  // this runs with interrupts masked.
+  const InterruptLock lock;
+  if (tx_mode_ == Uart0Tx::kDma) {
+    Uart0TxDma dma_channel;
+    tx_pump_.kick(tx_, dma_channel);  // nothing when a run is in flight: its completion starts the next
+  } else {
+    // TIE on: the handler drains the ring and turns it off when empty.
     r8(kUart + uart::kC2) = static_cast<std::uint8_t>(r8(kUart + uart::kC2) | uart::kC2Tie);
   }
-  return n;
 }
 
 std::size_t Uart0Serial::read(std::span<std::uint8_t> out) {
@@ -62,7 +114,8 @@ std::size_t Uart0Serial::read(std::span<std::uint8_t> out) {
 }
 
 UartCounters Uart0Serial::counters() const {
-  return {rx_ring_overflows_, overruns_, framing_errors_, rx_underflow_flushes_, interrupts_};
+  return {rx_ring_overflows_,    overruns_,   framing_errors_,
+          rx_underflow_flushes_, interrupts_, tx_dma_transfers_};
 }
 
 namespace {
@@ -83,7 +136,12 @@ struct Uart0Registers {
 
 void Uart0Serial::on_interrupt() {
   Uart0Registers registers;
-  const UartServiceEvents e = uart_fifo_service(registers, rx_, tx_, tx_depth_);
+  UartServiceEvents e;
+  if (tx_mode_ == Uart0Tx::kDma) {
+    uart_fifo_receive(registers, rx_, registers.s1(), e);  // TDRE goes to the DMA, not here
+  } else {
+    e = uart_fifo_service(registers, rx_, tx_, tx_depth_);
+  }
   interrupts_ = interrupts_ + 1u;
   // The rare events only cost a store when they happen.
   if ((e.rx_ring_overflows | e.overruns | e.framing_errors | e.rx_underflow_flushes) != 0) {
@@ -98,4 +156,8 @@ void Uart0Serial::on_interrupt() {
 
 extern "C" void UART0_RX_TX_IRQHandler() {
   if (ts::firmware::k64f::g_uart0 != nullptr) ts::firmware::k64f::g_uart0->on_interrupt();
+}
+
+extern "C" void DMA8_IRQHandler() {
+  if (ts::firmware::k64f::g_uart0 != nullptr) ts::firmware::k64f::g_uart0->on_tx_dma_complete();
 }

@@ -31,6 +31,7 @@ TS_K64F_WEAK_HANDLER(DebugMon_Handler);
 TS_K64F_WEAK_HANDLER(PendSV_Handler);
 TS_K64F_WEAK_HANDLER(SysTick_Handler);
 TS_K64F_WEAK_HANDLER(DMA0_IRQHandler);
+TS_K64F_WEAK_HANDLER(DMA8_IRQHandler);
 TS_K64F_WEAK_HANDLER(UART0_RX_TX_IRQHandler);
 TS_K64F_WEAK_HANDLER(UART0_ERR_IRQHandler);
 TS_K64F_WEAK_HANDLER(PIT0_IRQHandler);
@@ -69,6 +70,7 @@ constexpr VectorTable make_table() {
   t.vectors[13] = PendSV_Handler;
   t.vectors[14] = SysTick_Handler;
   t.vectors[kCoreVectors - 1 + dma::irq_channel(0)] = DMA0_IRQHandler;
+  t.vectors[kCoreVectors - 1 + dma::irq_channel(8)] = DMA8_IRQHandler;  // UART0's TX DMA (Uart0Serial)
   t.vectors[kCoreVectors - 1 + irq::kUart0RxTx] = UART0_RX_TX_IRQHandler;
   t.vectors[kCoreVectors - 1 + irq::kUart0Err] = UART0_ERR_IRQHandler;
   t.vectors[kCoreVectors - 1 + irq::kPit0] = PIT0_IRQHandler;

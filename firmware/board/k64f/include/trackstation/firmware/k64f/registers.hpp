@@ -373,6 +373,23 @@ constexpr std::uint16_t kCsrDreq = 1u << 3;  // clear ERQ when the major loop en
 constexpr std::uint16_t kCsrIntmajor = 1u << 1;
 }  // namespace dma
 
+// --- UART0's transmitter on eDMA channel 8 (issue 6, the UART0 driver; channels 0..3 are the radio's).
+// Sources: NXP's MK64F12.h device header ("Reference manual: K64P144M120SF5RM, Rev. 2"): the DMA request
+// source table (dma_request_source_t: UART0 Transmit = 3 on DMAMUX0), the interrupt numbers (DMA8_IRQn = 8),
+// UART_C5 (TDMAS [7]: "If C2[TIE] is set and S1[TDRE] is set, the TDRE DMA request signal is asserted to
+// request a DMA transfer" instead of the interrupt; RDMAS [5]); the TCD layout and the eDMA control
+// registers are the block above.
+namespace uart {
+constexpr std::uintptr_t kC5 = 0xB;  // TDMAS [7], RDMAS [5]
+constexpr std::uint8_t kC5Tdmas = 1u << 7;
+}  // namespace uart
+namespace dmamux {
+constexpr std::uint8_t kSourceUart0Tx = 3;
+}  // namespace dmamux
+namespace dma {
+constexpr std::uint16_t kAttr8Bit = 0;  // ATTR SSIZE = DSIZE = 000: 8-bit transfers
+}  // namespace dma
+
 // --- Chapter "FlexTimer Module (FTM)". FTM0 0x4003_8000, FTM1 0x4003_9000, FTM2 0x4003_A000; the
 // "system clock" option of SC[CLKS] is the bus clock on this device (chapter "Clock Distribution").
 namespace ftm {
@@ -444,6 +461,8 @@ static_assert(wdog::kUnlock == 0x4005'200E);
 static_assert(pit::ldval(0) == 0x4003'7100 && pit::tflg(0) == 0x4003'710C);
 static_assert(uart::kUart0 + uart::kC4 == 0x4006'A00A && uart::kUart0 + uart::kD == 0x4006'A007);
 static_assert(uart::kUart0 + uart::kPfifo == 0x4006'A010 && uart::kUart0 + uart::kRcfifo == 0x4006'A016);
+static_assert(uart::kUart0 + uart::kC5 == 0x4006'A00B && dma::tcd(8) == 0x4000'9100 &&
+              dmamux::chcfg(8) == 0x4002'1008);
 static_assert(spi::kSpi1 + spi::kPushr == 0x4002'D034 && spi::kSpi1 + spi::kSr == 0x4002'D02C);
 static_assert(ftm::kFtm2 + ftm::kQdctrl == 0x4003'A080 && ftm::kFtm0 + ftm::cnv(2) == 0x4003'8020);
 static_assert(port::pcr(port::kPortC, 18) == 0x4004'B048 && port::isfr(port::kPortC) == 0x4004'B0A0);

@@ -78,6 +78,20 @@ class RingBuffer {
     tail_.store(tail + static_cast<std::uint32_t>(k), std::memory_order_release);
     return k;
   }
+  /// Consumer side, for a DMA reading the ring in place: the oldest waiting bytes that lie contiguous in
+  /// memory (up to the wrap; empty when none wait). They stay in the ring until consume() removes them, so
+  /// the producer cannot overwrite them meanwhile.
+  std::span<const std::uint8_t> front_run() const {
+    const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t waiting = head_.load(std::memory_order_acquire) - tail;
+    const std::size_t at = tail & (N - 1);
+    return {data_.data() + at, waiting < N - at ? waiting : N - at};
+  }
+  /// Consumer side: removes the n oldest bytes (at most what front_run() showed).
+  void consume(std::size_t n) {
+    tail_.store(tail_.load(std::memory_order_relaxed) + static_cast<std::uint32_t>(n),
+                std::memory_order_release);
+  }
   /// Consumer side, many bytes: up to out.size() (at most two memcpy, one index store). An empty ring,
   /// the main loop's common case, returns before any copy is set up (the copy is out of line).
   std::size_t pop(std::span<std::uint8_t> out) {
