@@ -39,11 +39,11 @@ PATHS = {
     "rx_1": rx(1),
     # IDLE with the RX FIFO empty: the clearing read underflows (RXUF set): RXUF cleared, RXFLUSH, counted.
     "rx_idle_empty": ("UART0_RX_TX_IRQHandler", "N" "N" "N" "T" "T" "N" "N" "N"),
-    # write() after the ring push: interrupts masked, the DMA idle, a run started (TCD SADDR, CITER,
+    # write() after the ring push: the UART running, interrupts masked, the DMA idle, a run started (TCD SADDR, CITER,
     # BITER, CDNE, SERQ).
-    "tx_start_idle": ("Uart0Serial::start_tx", "T" "N" "N"),
+    "tx_start_idle": ("Uart0Serial::start_tx", "T" "T" "N" "N"),
     # the same with a run in flight: nothing to do (its completion starts the next).
-    "tx_start_busy": ("Uart0Serial::start_tx", "T" "T"),
+    "tx_start_busy": ("Uart0Serial::start_tx", "T" "T" "T"),
     # the DMA channel's completion interrupt: the run leaves the ring; the ring empty, or the next run started.
     "tx_dma_done_idle": ("DMA8_IRQHandler", "N" "T"),
     "tx_dma_done_next": ("DMA8_IRQHandler", "N" "N"),

@@ -67,6 +67,7 @@ void Uart0Serial::start() {
   }
   enable_irq(irq::kUart0RxTx, 2);
   r8(kUart + uart::kC2) = c2;
+  running_ = true;
 }
 
 namespace {
@@ -99,6 +100,7 @@ std::size_t Uart0Serial::write(std::span<const std::uint8_t> bytes) {
 void Uart0Serial::start_tx() {
   // The completion interrupt (kDma) and the status interrupt (kInterrupt) also start transmissions, so
   // this runs with interrupts masked.
+  if (!running_) return;  // start() left the UART off (or has not run): nothing would move the bytes
   const InterruptLock lock;
   if (tx_mode_ == Uart0Tx::kDma) {
     Uart0TxDma dma_channel;

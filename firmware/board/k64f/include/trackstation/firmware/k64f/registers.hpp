@@ -201,13 +201,13 @@ constexpr std::uint8_t kS1Fe = 1u << 1;
 // is NXP's MK64F12.h device header ("Reference manual: K64P144M120SF5RM, Rev. 2", UART_Type and the
 // UART_* bit-field macros); the FIFO depths are NXP's MK64F12_features.h (FSL_FEATURE_UART_FIFO_SIZEn:
 // UART0 and UART1 8 datawords, UART2..5 1), the driver reads PFIFO's size fields at run time anyway;
-// the behaviour (watermark flags, clearing sequences) is the Kinetis UART chapter, "Universal
-// Asynchronous Receiver/Transmitter (UART)", and the underflow rule is as NXP's SDK driver for this part
-// applies it (fsl_uart.c, UART_ClearStatusFlags: "Read base->D may cause receiver underflow when there
-// are no valid data": RXUF cleared, then CFIFO RXFLUSH, "otherwise FIFO pointer will be in unknown
-// state"; the same module's chapter in the K20 Sub-Family Reference Manual, Rev. 2, "Overrun operation",
-// on RXFLUSH and RXUF). The K64 reference manual's own text was not reachable from here: docs/firmware.md's
-// board-only list says what this leaves unverified.
+// the behaviour (watermark flags, clearing sequences, the underflow rule) is the Kinetis UART module's as
+// NXP's SDK driver for this part applies it (fsl_uart.c; UART_ClearStatusFlags: "Read base->D may cause
+// receiver underflow when there are no valid data": RXUF cleared, then CFIFO RXFLUSH, "otherwise FIFO
+// pointer will be in unknown state") and as the same module's chapter in the K20 Sub-Family Reference
+// Manual, Rev. 2, describes RXFLUSH and RXUF ("Overrun operation", the one page of it read here). The
+// K64 reference manual's own text was not reachable from here, so the rules below are not checked against
+// it: docs/firmware.md's board-only list says what this leaves unverified.
 namespace uart {
 constexpr std::uintptr_t kPfifo = 0x10;  // TXFE [7], TXFIFOSIZE [6:4] (ro), RXFE [3], RXFIFOSIZE [2:0] (ro)
 constexpr std::uintptr_t kCfifo =
@@ -229,7 +229,7 @@ constexpr std::uint8_t kC2Ilie = 1u << 4;  // interrupt on S1 IDLE
 constexpr std::uint8_t kS1Idle = 1u << 4;  // the line idle for a character after a received one
 constexpr std::uint8_t kS1Nf = 1u << 2;
 constexpr std::uint8_t kS1Pf = 1u << 0;
-// Rules the driver follows (the chapter's register descriptions):
+// Rules the driver follows (from the sources above):
 //  - PFIFO TXFE/RXFE change only while C2 TE/RE are 0, and the FIFOs are flushed (CFIFO) right after.
 //  - S1 RDRF, IDLE, OR, NF, FE, PF clear by reading S1 with the flag set, then reading D; TDRE by reading
 //    S1 with it set, then writing D (with the FIFO: until TCFIFO is above TXWATER).

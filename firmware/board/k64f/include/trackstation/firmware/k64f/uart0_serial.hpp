@@ -73,6 +73,7 @@ class Uart0Serial final : public hal::SerialPort {
 
   std::uint32_t baud_;
   Uart0Tx tx_mode_;
+  bool running_ = false;  // start() configured the UART (a rate it can make)
   RingBuffer<1024> rx_;
   RingBuffer<2048> tx_;
   UartTxDmaPump tx_pump_;
