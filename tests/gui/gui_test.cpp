@@ -12,6 +12,7 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QScreen>
@@ -524,8 +525,14 @@ TEST_P(GuiLayoutTest, FirstStartLayoutShowsEveryPanelWithoutClipping) {
           << scroll->viewport()->height();
     }
   }
-  // The side columns leave the plots most of the window.
+  // The side columns leave the plots most of the window, and the mode text beside (or under) the
+  // emergency stop does not wrap into a tall column that takes the plots' height.
   EXPECT_GE(window_->centralWidget()->width(), window_->width() * 36 / 100);
+  const auto* mode = window_->findChild<QLabel*>(QStringLiteral("mode_label"));
+  ASSERT_NE(mode, nullptr);
+  EXPECT_LE(mode->heightForWidth(mode->width()), 2 * mode->fontMetrics().lineSpacing() + 4)
+      << mode->width() << " px: " << mode->text().toStdString();
+  EXPECT_TRUE(window_->emergency_button().isVisible());
 
   auto* path = child<QCustomPlot>("designer_path_plot");
   auto* timeline = child<QCustomPlot>("designer_timeline_plot");
@@ -576,11 +583,16 @@ TEST_F(GuiTest, UserResizedDocksSurviveARestart) {
   auto* right = window_->findChild<QDockWidget*>(QStringLiteral("dock_run"));
   ASSERT_TRUE(left != nullptr && right != nullptr);
   const int left_first = left->width(), right_first = right->width();
-  // The user drags both columns' edges.
+  // The user drags both columns' edges and the designer's splitter towards its form.
   window_->resizeDocks({left, right}, {left_first + 60, right_first + 40}, Qt::Horizontal);
+  auto* split = child<QSplitter>("designer_splitter");
+  ASSERT_NE(split, nullptr);
+  const int designer_h = split->height();
+  split->setSizes({150, designer_h - 150 - split->handleWidth()});
   QCoreApplication::processEvents();
   const int left_w = left->width(), right_w = right->width();
   ASSERT_NE(left_w, left_first);
+  ASSERT_EQ(split->sizes().front(), 150);
   window_->save_settings();
   window_.reset();
 
@@ -590,6 +602,11 @@ TEST_F(GuiTest, UserResizedDocksSurviveARestart) {
   EXPECT_EQ(window_->size(), QSize(1600, 1000));
   EXPECT_EQ(window_->findChild<QDockWidget*>(QStringLiteral("dock_connection"))->width(), left_w);
   EXPECT_EQ(window_->findChild<QDockWidget*>(QStringLiteral("dock_run"))->width(), right_w);
+  auto* again = child<QSplitter>("designer_splitter");
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(again->orientation(), Qt::Vertical);
+  EXPECT_EQ(again->height(), designer_h);
+  EXPECT_NEAR(again->sizes().front(), 150, 2);
 }
 
 }  // namespace

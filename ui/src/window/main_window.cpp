@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include <QApplication>
+#include <QBoxLayout>
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QFile>
@@ -48,6 +49,8 @@ namespace {
 constexpr int kDockMinWidth = 220;  // px: a side dock narrower than its panel scrolls it
 constexpr const char* kKeyGeometry = "window/geometry";
 constexpr const char* kKeyState = "window/state";
+constexpr const char* kKeyDesignerSplit = "window/designer_split";  // editor, preview [px]
+constexpr const char* kKeyDesignerSplitVertical = "window/designer_split_vertical";
 constexpr const char* kKeyConnectionKind = "connection/kind";
 constexpr const char* kKeyPort = "connection/port";
 constexpr const char* kKeyBaud = "connection/baud";
@@ -185,7 +188,8 @@ MainWindow::MainWindow(const WindowOptions& options, QWidget* parent)
   v->addWidget(device_banner_);
   v->addWidget(crash_banner_);
   v->addWidget(replay_banner_);
-  auto* bar = new QHBoxLayout;
+  bar_ = new QBoxLayout(QBoxLayout::LeftToRight);
+  auto* bar = bar_;
   estop_ = new QPushButton(tr("EMERGENCY STOP  (Esc / Space)"), central);
   estop_->setObjectName(QStringLiteral("emergency_stop"));
   estop_->setMinimumHeight(40);
@@ -196,6 +200,7 @@ MainWindow::MainWindow(const WindowOptions& options, QWidget* parent)
                      "QPushButton:pressed { background: #9b2c2c; }"));
   estop_->setToolTip(tr("Stops the robot at once. Esc whatever has focus; Space unless typing in a field"));
   mode_label_ = new QLabel(central);
+  mode_label_->setObjectName(QStringLiteral("mode_label"));
   QFont f = mode_label_->font();
   f.setPointSizeF(f.pointSizeF() * 1.15);
   mode_label_->setFont(f);
@@ -204,6 +209,7 @@ MainWindow::MainWindow(const WindowOptions& options, QWidget* parent)
   bar->addSpacing(12);
   bar->addWidget(mode_label_, 1);
   v->addLayout(bar);
+  central->installEventFilter(this);  // the bar's direction follows the central width
   plots_ = new LivePlots(central);
   v->addWidget(plots_, 1);
   timeline_ = new ReplayTimeline(central);
@@ -302,6 +308,7 @@ MainWindow::MainWindow(const WindowOptions& options, QWidget* parent)
 
 MainWindow::~MainWindow() {
   qApp->removeEventFilter(estop_filter_.get());
+  if (centralWidget() != nullptr) centralWidget()->removeEventFilter(this);
   // The children outlive this destructor (QWidget deletes them after it): the designer's undo stack
   // still emits modified_changed while it is torn down, and its slots here would run on a half-destroyed
   // window (UBSan: member call on a QWidget that is no longer a MainWindow). Cut those connections first.
@@ -350,18 +357,8 @@ void MainWindow::build_docks() {
   auto* dd = dock(designer_, tr("Trajectory"), QStringLiteral("dock_designer"), Qt::RightDockWidgetArea);
   auto* dg = dock(gains_, tr("Gains"), QStringLiteral("dock_gains"), Qt::RightDockWidgetArea);
   auto* de = dock(events_, tr("Events"), QStringLiteral("dock_events"), Qt::BottomDockWidgetArea);
-  // The designer's editor and preview side by side need a wide dock: in a side column they are
-  // stacked, at the bottom or floating they sit side by side.
-  auto orient_designer = [this, dd] {
-    if (auto* split = designer_->findChild<QSplitter*>(QStringLiteral("designer_splitter"))) {
-      const Qt::DockWidgetArea area = dockWidgetArea(dd);
-      const bool side =
-          !dd->isFloating() && (area == Qt::LeftDockWidgetArea || area == Qt::RightDockWidgetArea);
-      split->setOrientation(side ? Qt::Vertical : Qt::Horizontal);
-    }
-  };
-  connect(dd, &QDockWidget::dockLocationChanged, this, orient_designer);
-  connect(dd, &QDockWidget::topLevelChanged, this, orient_designer);
+  connect(dd, &QDockWidget::dockLocationChanged, this, &MainWindow::orient_designer);
+  connect(dd, &QDockWidget::topLevelChanged, this, &MainWindow::orient_designer);
   orient_designer();
   splitDockWidget(dc, dr, Qt::Vertical);
   splitDockWidget(dr, dl, Qt::Vertical);
@@ -369,6 +366,17 @@ void MainWindow::build_docks() {
   tabifyDockWidget(dd, dg);
   dd->raise();
   resizeDocks({de}, {120}, Qt::Vertical);  // the side columns: apply_first_start_layout
+}
+
+void MainWindow::orient_designer() {
+  // The designer's editor and preview side by side need a wide dock: in a side column they are
+  // stacked, at the bottom or floating they sit side by side.
+  auto* dd = findChild<QDockWidget*>(QStringLiteral("dock_designer"));
+  auto* split = designer_->findChild<QSplitter*>(QStringLiteral("designer_splitter"));
+  if (dd == nullptr || split == nullptr) return;
+  const Qt::DockWidgetArea area = dockWidgetArea(dd);
+  const bool side = !dd->isFloating() && (area == Qt::LeftDockWidgetArea || area == Qt::RightDockWidgetArea);
+  split->setOrientation(side ? Qt::Vertical : Qt::Horizontal);
 }
 
 void MainWindow::build_menus() {
@@ -443,6 +451,19 @@ void MainWindow::restore_settings() {
   // First start (no saved layout): the docks are sized when the window is first shown, at the
   // size it is shown at (the caller may resize it after construction).
   first_layout_pending_ = !restoreState(settings_.value(kKeyState).toByteArray());
+  orient_designer();
+  // The designer's editor/preview split as the user left it, when the designer is oriented as it
+  // was then (sizes of the other orientation mean nothing); QSplitter scales them to its size.
+  if (auto* split = designer_->findChild<QSplitter*>(QStringLiteral("designer_splitter"))) {
+    const QVariantList saved = settings_.value(kKeyDesignerSplit).toList();
+    const bool vertical = settings_.value(kKeyDesignerSplitVertical).toBool();
+    if (!first_layout_pending_ && saved.size() == split->count() &&
+        vertical == (split->orientation() == Qt::Vertical)) {
+      QList<int> sizes;
+      for (const QVariant& v : saved) sizes.push_back(std::max(v.toInt(), 1));
+      split->setSizes(sizes);
+    }
+  }
   ConnectionSpec spec;
   if (settings_.value(kKeyConnectionKind).toString() == QLatin1String("serial")) {
     spec.kind = ConnectionSpec::Kind::kSerial;
@@ -464,6 +485,18 @@ void MainWindow::restore_settings() {
     QString error;
     if (!designer_->open_file(last, &error)) events_->add(QStringLiteral("info"), error);
   }
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == centralWidget() && event->type() == QEvent::Resize) {
+    // Beside the button the mode text needs about 30 characters of room, else it wraps into a tall
+    // column that takes the plots' height (a 1280 px window): then it goes under the button.
+    const int room_px = centralWidget()->width() - estop_->sizeHint().width() - 24;
+    const bool narrow = room_px < 30 * mode_label_->fontMetrics().averageCharWidth();
+    const auto direction = narrow ? QBoxLayout::TopToBottom : QBoxLayout::LeftToRight;
+    if (bar_->direction() != direction) bar_->setDirection(direction);
+  }
+  return QMainWindow::eventFilter(watched, event);
 }
 
 void MainWindow::showEvent(QShowEvent* event) {
@@ -524,6 +557,12 @@ void MainWindow::apply_first_start_layout() {
 void MainWindow::save_settings() {
   settings_.setValue(kKeyGeometry, saveGeometry());
   settings_.setValue(kKeyState, saveState());
+  if (const auto* split = designer_->findChild<QSplitter*>(QStringLiteral("designer_splitter"))) {
+    QVariantList sizes;
+    for (int size : split->sizes()) sizes.push_back(size);
+    settings_.setValue(kKeyDesignerSplit, sizes);
+    settings_.setValue(kKeyDesignerSplitVertical, split->orientation() == Qt::Vertical);
+  }
   if (!designer_->file_path().isEmpty()) settings_.setValue(kKeyTrajectory, designer_->file_path());
   settings_.sync();
 }

@@ -25,6 +25,7 @@
 
 #include "trackstation/ui/window/station_controller.hpp"
 
+class QBoxLayout;
 class QLabel;
 class QPushButton;
 class QSettings;
@@ -121,6 +122,7 @@ class MainWindow : public QMainWindow {
  protected:
   void closeEvent(QCloseEvent* event) override;
   void showEvent(QShowEvent* event) override;
+  bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
   void build_docks();
@@ -128,6 +130,8 @@ class MainWindow : public QMainWindow {
   void restore_settings();
   /// The side columns' widths and the docks' heights for the window's size (no saved layout).
   void apply_first_start_layout();
+  /// The designer's editor and preview stacked in a side column, side by side elsewhere.
+  void orient_designer();
   void check_crash_log();
   std::optional<RunRequest> run_request(QString* error) const;
   void on_trajectory_changed();
@@ -156,6 +160,7 @@ class MainWindow : public QMainWindow {
   Banner* replay_banner_ = nullptr;
   QPushButton* estop_ = nullptr;
   QLabel* mode_label_ = nullptr;
+  QBoxLayout* bar_ = nullptr;  // the emergency stop and the mode text: side by side, or stacked when narrow
   std::unique_ptr<EmergencyStopFilter> estop_filter_;
   std::unique_ptr<logs::ReplayPlayer> replay_;
   QString crash_log_;
