@@ -4,15 +4,16 @@
 # traced (-singlestep -d exec,nochain, streamed through a FIFO, nothing stored), and prices the trace
 # with the Cortex-M4 instruction timings (scripts/cycle_budget.py: the model and its assumptions). The K64F
 # drivers, which the scenario does not run, are added as an estimate from scripts/k64f_driver_costs.json
-# and the traffic the image prints; --check checks the traced application work only.
+# and the traffic the image prints; --check checks the traced work, and the traced work plus that estimate.
 #
 #   scripts/cycle-budget.sh [--images DIR] [--run-ms N] [--check [--budget CYCLES] [--max-percent P]]
 #                           [--json OUT] [--markdown OUT]
 #
 # --images: where the firmware images are (default build/firmware-cross/images); --run-ms: how long the
 # 100 Hz run is traced (default 1000 ms, as the ctest); --check: exit 1 when the outer control step
-# reaches the budget (--budget, default 2000 cycles) or both applications' control and link work
-# reaches P % of a 120 MHz core (--max-percent, default 1). Exit 77 when qemu-system-arm, the
+# reaches the budget (--budget, default 2000 cycles) or both applications' control and link work,
+# traced or with the K64F driver estimate added, reaches P % of a 120 MHz core (--max-percent,
+# default 1). Exit 77 when qemu-system-arm, the
 # toolchain or the image is missing.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

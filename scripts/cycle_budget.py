@@ -25,14 +25,15 @@ the frame, callees included.
 The K64F drivers (UART0's interrupt handlers; the nRF24's interrupt handlers and main-loop calls) do not
 run in the scenario. With --console (the image's output, with its traffic line) and --driver-costs
 (scripts/k64f_driver_costs.json: hand-priced paths, each with where it came from), their cost is added as
-a separate estimate: the priced paths times the events of the traced second. It is not traced and not
-checked.
+a separate estimate: the priced paths times the events of the traced second. It is not traced; --check
+checks the traced work alone and the traced work plus the estimate against the same limit.
 
 Usage: cycle_budget.py --trace FILE --objdump OBJDUMP --nm NM --elf ELF [--json OUT] [--markdown OUT]
                        [--console FILE --driver-costs FILE] [--check [--budget CYCLES] [--max-percent P]]
 --check exits 1 when the outer control step's bound reaches the budget (default 2000 cycles, the issue's)
 or when all control and link work of both applications at 100 Hz (traced, P = 2) reaches --max-percent
-of a 120 MHz core (default 1, the issue's). The driver estimate is printed, not checked.
+of a 120 MHz core (default 1, the issue's), or when that work plus the K64F driver estimate (with
+--driver-costs; the plain sum, which counts the emulated radio's calls as well as the driver's) does.
 """
 
 import argparse
@@ -638,10 +639,21 @@ def main():
               "under %.3g %%" % (both, b["both_bound_percent_of_120MHz"], args.max_percent))
         d = result.get("k64f_drivers_estimated")
         if d:
-            print("cycle_budget: not checked: with the K64F drivers (estimated, hand-priced) %.2f %% of 120 MHz "
-                  "(%.2f %% with the emulated radio's calls, which the nRF24 estimate replaces, counted once)"
-                  % (d["both_with_drivers_percent_of_120MHz"],
-                     d["both_with_drivers_less_radio_standin_percent_of_120MHz"]))
+            # Checked on the plain sum: the emulated radio's traced calls are counted a second time in it (the
+            # nRF24 estimate has the board driver's own), so it is the higher, safer figure.
+            total = d["both_with_drivers_percent_of_120MHz"]
+            ok = total < args.max_percent
+            print("cycle_budget: with the K64F drivers (hand-priced estimate, not traced) %.3f %% of 120 MHz, %s %.3g %% "
+                  "(%.3f %% with the emulated radio's calls, which the nRF24 estimate replaces, counted once)"
+                  % (total, "under" if ok else "not under", args.max_percent,
+                     d["both_with_drivers_less_radio_standin_percent_of_120MHz"]),
+                  file=sys.stdout if ok else sys.stderr)
+            if not ok:
+                return 1
+        elif args.driver_costs:
+            print("cycle_budget: no K64F driver estimate (no traffic line from the image): the drivers are not checked",
+                  file=sys.stderr)
+            return 1
     return 0
 
 
