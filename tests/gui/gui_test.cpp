@@ -23,6 +23,7 @@
 #include <QSplitter>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTreeWidget>
 
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
@@ -525,6 +526,22 @@ TEST_P(GuiLayoutTest, FirstStartLayoutShowsEveryPanelWithoutClipping) {
           << scroll->viewport()->height();
     }
   }
+  // The port list shows VID:PID and Serial only when a port has them; without them the device and
+  // its description fit the column (the description elided) with no sideways scroll bar.
+  auto* ports = window_->findChild<QTreeWidget*>(QStringLiteral("connection_ports"));
+  ASSERT_NE(ports, nullptr);
+  bool usb_columns = false;
+  for (int c = 2; c < ports->columnCount(); ++c) {
+    bool any = false;
+    for (int i = 0; i < ports->topLevelItemCount(); ++i)
+      any = any || !ports->topLevelItem(i)->text(c).isEmpty();
+    EXPECT_EQ(ports->isColumnHidden(c), !any) << c;
+    usb_columns = usb_columns || any;
+  }
+  if (!usb_columns) {
+    EXPECT_FALSE(ports->horizontalScrollBar()->isVisible());
+  }
+
   // The side columns leave the plots most of the window, and the mode text beside (or under) the
   // emergency stop does not wrap into a tall column that takes the plots' height.
   EXPECT_GE(window_->centralWidget()->width(), window_->width() * 36 / 100);

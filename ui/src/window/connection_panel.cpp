@@ -31,6 +31,17 @@ void set_row_tooltip(QTreeWidgetItem* item) {
   for (int c = 0; c < item->columnCount(); ++c) item->setToolTip(c, parts.join(QStringLiteral(" \u2014 ")));
 }
 
+/// VID:PID and Serial only when some port has them (none for a built-in UART or a pty): the device
+/// and its description then share the narrow column without a sideways scroll bar.
+void hide_empty_columns(QTreeWidget& ports) {
+  for (int c = 2; c < ports.columnCount(); ++c) {
+    bool any = false;
+    for (int i = 0; i < ports.topLevelItemCount() && !any; ++i)
+      any = !ports.topLevelItem(i)->text(c).isEmpty();
+    ports.setColumnHidden(c, !any);
+  }
+}
+
 QString usb_text(const QSerialPortInfo& p) {
   if (!p.hasVendorIdentifier()) return QString();
   QString t = hex4(p.vendorIdentifier());
@@ -44,6 +55,7 @@ ConnectionPanel::ConnectionPanel(StationController& controller, QWidget* parent)
     : QWidget(parent), controller_(controller) {
   auto* v = new QVBoxLayout(this);
   ports_ = new QTreeWidget(this);
+  ports_->setObjectName(QStringLiteral("connection_ports"));
   ports_->setColumnCount(4);
   ports_->setHeaderLabels({tr("Device"), tr("Description"), tr("VID:PID"), tr("Serial")});
   ports_->setRootIsDecorated(false);
@@ -92,6 +104,7 @@ ConnectionPanel::ConnectionPanel(StationController& controller, QWidget* parent)
   if (!StationController::has_simulated_robot()) sim->setDisabled(true);
   ports_->addTopLevelItem(sim);
   ports_->setCurrentItem(sim);
+  hide_empty_columns(*ports_);
 
   connect(ports_, &QTreeWidget::currentItemChanged, this, [this] { on_selection(); });
   connect(ports_, &QTreeWidget::itemDoubleClicked, this, [this] { connect_chosen(); });
@@ -136,6 +149,7 @@ void ConnectionPanel::refresh_ports() {
     ports_->addTopLevelItem(item);
     if (!selected.isEmpty() && p.systemLocation() == selected) ports_->setCurrentItem(item);
   }
+  hide_empty_columns(*ports_);
 }
 
 int ConnectionPanel::port_count() const {
