@@ -141,7 +141,8 @@ void fit_header_legend(QCustomPlot* plot, QCPLegend* legend) {
     for (wrap = count; wrap > 1; --wrap)
       if (width_with(wrap) <= available_px) break;
   width_with(std::max(wrap, 1));
-  const bool is_beside = row->element(0, 1) == legend;
+  const bool is_beside =
+      row->hasElement(0, 1) && row->element(0, 1) == legend;  // element() warns on an empty cell
   if (beside != is_beside) {
     row->take(legend);
     row->addElement(beside ? 0 : 1, beside ? 1 : 0, legend);

@@ -867,17 +867,21 @@ void set_xy_legend_below(QCustomPlot& plot, bool below) {
                    ? qobject_cast<QCPLayoutGrid*>(plot.plotLayout()->element(1, 0))
                    : nullptr;
   if (body == nullptr) return;
-  const auto legend_column = [body](int row, int col) -> QCPLayoutGrid* {
-    if (row >= body->rowCount() || col >= body->columnCount()) return nullptr;
-    auto* column = qobject_cast<QCPLayoutGrid*>(body->element(row, col));
-    const bool has_legend = column != nullptr && column->elementCount() > 0 &&
-                            qobject_cast<QCPLegend*>(column->elementAt(0)) != nullptr;
-    return has_legend ? column : nullptr;
-  };
-  QCPLayoutGrid* beside = legend_column(0, 1);
-  QCPLayoutGrid* under = legend_column(1, 0);
-  QCPLayoutGrid* column = beside != nullptr ? beside : under;
+  // The legend column (a grid whose first element is the legend): beside the rect at (0, 1) or
+  // under it at (1, 0). Found by index: QCPLayoutGrid::element warns about empty cells.
+  QCPLayoutGrid* column = nullptr;
+  int row = -1, col = -1;
+  for (int i = 0; i < body->elementCount() && column == nullptr; ++i) {
+    auto* grid = qobject_cast<QCPLayoutGrid*>(body->elementAt(i));
+    if (grid != nullptr && grid->elementCount() > 0 &&
+        qobject_cast<QCPLegend*>(grid->elementAt(0)) != nullptr) {
+      column = grid;
+      body->indexToRowCol(i, row, col);
+    }
+  }
   if (column == nullptr) return;  // not an XY plot
+  QCPLayoutGrid* beside = row == 0 && col == 1 ? column : nullptr;
+  QCPLayoutGrid* under = row == 1 && col == 0 ? column : nullptr;
   auto* legend = static_cast<QCPLegend*>(column->elementAt(0));
   if (below && under == nullptr) {
     body->take(column);
