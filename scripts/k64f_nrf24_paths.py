@@ -28,18 +28,17 @@ COND = re.compile(r"^b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)(\.[nw])?
 # Entry function and branch decisions of each path (A, C..G: docs/performance.md, "With the K64F drivers";
 # there is no B: the batch A starts is detached, the DMA raises CE and arms the pin at its end).
 PATHS = {
-    "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "TTNT" "NTTNN" "TN" "N"),
-    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "TTTTT" "T" "TTNT" "N"),
-    "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "TTTTT" "NN" "NTNNT" "N"),
-    "D_dma_finish_done_rx": ("DMA0_IRQHandler", "N" "T" "NNT" "N" "NTTNT" "NNNT"),
+    "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "NN" "TTT" "T" "T" "N" "NTTNN" "TN" "N"),
+    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "NN" "TTNTTT" "T" "TN" "N"),
+    "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "NN" "TTNTTT" "NN" "NTNNT" "N"),
     "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TTNTTNN" "NTNT"),
-    "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "TTNN" "NTNNT" "N"),
+    "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "T" "TTNNN" "NTNNT" "N"),
     "F_dma_probe_done_read": ("DMA0_IRQHandler", "N" "T" "NT" "N" "NNN" "T" "NTNNT" "N"),
-    "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "TTTTN" "T" "NTTNT" "NTNT"),
-    "send_w29": ("Nrf24Radio::send", "NNTNT" + "T" * 6 + "N" + "T"),
-    "send_w13": ("Nrf24Radio::send", "NNTNT" + "TT" + "N" + "T"),
-    "receive_w28": ("Nrf24Radio::receive", "TNT" + "T" * 6 + "N"),
-    "receive_w12": ("Nrf24Radio::receive", "TNT" + "TT" + "N"),
+    "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "T" "NTTNT" "NTNT"),
+    "send_w29": ("Nrf24Radio::send", "NNT" "N" + "T" * 6 + "N" "T" "N"),
+    "send_w13": ("Nrf24Radio::send", "NNT" "N" + "TT" + "N" "T" "N"),
+    "receive_w28": ("Nrf24Radio::receive", "TN" "T" + "T" * 6 + "N"),
+    "receive_w12": ("Nrf24Radio::receive", "TN" "T" + "TT" + "N"),
     "receive_empty": ("Nrf24Radio::receive", "N"),
 }
 

@@ -297,6 +297,11 @@ class Harness {
     ASSERT_TRUE(chip.deliver(payload));
     settle();
   }
+  /// As Nrf24Radio::counters(): the batches here are over at once, so the pending counts are added first.
+  hal::RadioCounters counters() const {
+    seq.settle_counts();
+    return seq.counters();
+  }
   std::vector<Bytes> received() {
     std::vector<Bytes> out;
     std::array<std::uint8_t, hal::kRadioMaxPayload> buffer{};
@@ -344,8 +349,8 @@ TEST(Nrf24Sequencer, RefusesEverySendWhenTheChipDoesNotAnswer) {
   h.chip.absent = true;
   EXPECT_FALSE(h.start());
   EXPECT_FALSE(h.send(payload(4, 1)));
-  EXPECT_EQ(h.seq.counters().dropped, 1u);
-  EXPECT_EQ(h.seq.counters().sent, 0u);
+  EXPECT_EQ(h.counters().dropped, 1u);
+  EXPECT_EQ(h.counters().sent, 0u);
   EXPECT_EQ(h.seq.service(true, h.now_ms).action, Nrf24Sequencer::Action::kIdle);
 }
 
@@ -362,7 +367,7 @@ TEST(Nrf24Sequencer, SendsAPayloadWithCeHighUntilTxDsThenListensAgain) {
   h.end_transmission(true, 2);
   EXPECT_EQ(h.chip.batches - before, 2);  // one batch finishes it and switches back to PRX
   h.expect_idle_listening();
-  const hal::RadioCounters c = h.seq.counters();
+  const hal::RadioCounters c = h.counters();
   EXPECT_EQ(c.sent, 1u);
   EXPECT_EQ(c.retries, 2u);
   EXPECT_EQ(c.losses, 0u);
@@ -389,8 +394,8 @@ TEST(Nrf24Sequencer, SendsQueuedPayloadsOnceEachInOrderWithoutSpiWhileOnAir) {
   EXPECT_EQ(h.chip.on_air[3], payload(5, 4));
   EXPECT_EQ(h.chip.batches - batches, 4);  // each finishing batch carries the next payload
   h.expect_idle_listening();
-  EXPECT_EQ(h.seq.counters().retries, 4u);
-  EXPECT_EQ(h.seq.counters().sent, 4u);
+  EXPECT_EQ(h.counters().retries, 4u);
+  EXPECT_EQ(h.counters().sent, 4u);
 }
 
 TEST(Nrf24Sequencer, DropsASendWhenTheQueueIsFull) {
@@ -401,8 +406,8 @@ TEST(Nrf24Sequencer, DropsASendWhenTheQueueIsFull) {
   EXPECT_FALSE(h.send(payload(8, 9)));
   EXPECT_FALSE(h.send(Bytes{}));
   EXPECT_FALSE(h.send(payload(33, 0)));
-  EXPECT_EQ(h.seq.counters().dropped, 3u);
-  EXPECT_EQ(h.seq.counters().sent, 4u);
+  EXPECT_EQ(h.counters().dropped, 3u);
+  EXPECT_EQ(h.counters().sent, 4u);
 }
 
 TEST(Nrf24Sequencer, MaxRtIsALossAndTheNextPayloadGoesOnAirOnce) {
@@ -417,8 +422,8 @@ TEST(Nrf24Sequencer, MaxRtIsALossAndTheNextPayloadGoesOnAirOnce) {
   h.end_transmission(true, 1);
   EXPECT_EQ(h.chip.on_air.size(), 2u);
   h.expect_idle_listening();
-  EXPECT_EQ(h.seq.counters().losses, 1u);
-  EXPECT_EQ(h.seq.counters().retries, 6u);
+  EXPECT_EQ(h.counters().losses, 1u);
+  EXPECT_EQ(h.counters().retries, 6u);
 }
 
 TEST(Nrf24Sequencer, ATransmissionThatNeverEndsIsALossAfterTheTimeout) {
@@ -427,9 +432,9 @@ TEST(Nrf24Sequencer, ATransmissionThatNeverEndsIsALossAfterTheTimeout) {
   ASSERT_TRUE(h.send(payload(6, 1)));
   h.pass_ms(9);
   EXPECT_TRUE(h.seq.transmitting());
-  EXPECT_EQ(h.seq.counters().losses, 0u);
+  EXPECT_EQ(h.counters().losses, 0u);
   h.pass_ms(1);
-  EXPECT_EQ(h.seq.counters().losses, 1u);
+  EXPECT_EQ(h.counters().losses, 1u);
   EXPECT_EQ(h.chip.flushes_during_transmission, 1);
   h.expect_idle_listening();
   ASSERT_TRUE(h.send(payload(6, 9)));  // and the radio still works
@@ -519,6 +524,94 @@ TEST(Nrf24Sequencer, ReceivesWhileAPayloadWaitsAndSendsItAfterwards) {
   EXPECT_EQ(h.chip.on_air[0], payload(4, 8));
   h.end_transmission(true);
   h.expect_idle_listening();
+}
+
+// The batch back to PRX is detached (no completion interrupt): its counts are added at the next entry or by
+// settle_counts() (Nrf24Radio::counters()), once each.
+TEST(Nrf24Sequencer, CountsTheBatchBackToRxAtTheNextEntryOrWhenAskedOnce) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  ASSERT_TRUE(h.send(payload(9, 1)));
+  h.end_transmission(true, 3);
+  h.expect_idle_listening();
+  EXPECT_EQ(h.seq.counters().retries, 0u);  // not yet: the batch's answer waits for the next entry
+  ASSERT_TRUE(h.send(payload(9, 2)));       // the next entry counts it
+  EXPECT_EQ(h.seq.counters().retries, 3u);
+  h.end_transmission(false, 5);  // MAX_RT after ARC (5) retransmissions
+  EXPECT_EQ(h.seq.counters().losses, 0u);
+  hal::RadioCounters c = h.counters();  // asked: counted now
+  EXPECT_EQ(c.retries, 8u);
+  EXPECT_EQ(c.losses, 1u);
+  c = h.counters();  // and once only
+  EXPECT_EQ(c.retries, 8u);
+  EXPECT_EQ(c.losses, 1u);
+  h.deliver(payload(5, 3));  // the next entry after a settle adds nothing more
+  c = h.counters();
+  EXPECT_EQ(c.retries, 8u);
+  EXPECT_EQ(c.losses, 1u);
+  EXPECT_EQ(c.sent, 2u);
+  h.expect_idle_listening();
+}
+
+// A payload that reached the RX FIFO as the chip switched to PTX is in the answer of the batch back to PRX;
+// if the pin did not show its (then unmasked) RX_DR, the next entry (here send()'s, the pin high) reads it
+// from that answer before anything else.
+TEST(Nrf24Sequencer, ReadsAPayloadTheBatchBackToRxFoundAtTheNextEntryWithThePinHigh) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  h.chip.before_ce_low = [&] { ASSERT_TRUE(h.chip.deliver(payload(11, 40))); };
+  ASSERT_TRUE(h.send(payload(3, 1)));
+  h.chip.before_ce_low = nullptr;
+  h.chip.end_transmission(true, 0);
+  h.apply(h.seq.service(true, h.now_ms));  // TX_DS: the detached batch back to PRX, nothing more
+  EXPECT_TRUE(h.received().empty());
+  EXPECT_EQ(h.chip.rx_fifo(), 1u);
+  bool wake = false;
+  ASSERT_TRUE(h.seq.send(payload(4, 9), wake));
+  ASSERT_TRUE(wake);
+  h.apply(h.seq.service(false, h.now_ms));  // as if the pin were high
+  EXPECT_EQ(h.received(), std::vector<Bytes>{payload(11, 40)});
+  EXPECT_EQ(h.chip.rx_fifo(), 0u);
+  ASSERT_EQ(h.chip.on_air.size(), 2u);  // and then the payload queued
+  EXPECT_EQ(h.chip.on_air[1], payload(4, 9));
+  h.end_transmission(true);
+  h.expect_idle_listening();
+}
+
+// send() builds the W_TX_PAYLOAD frames four at a time from unaligned word loads and receive() takes the
+// bytes out of the frames: every length (the word steps, the byte tail, the last frame that ends the
+// command), every alignment of the caller's buffer, bytes whose high bits would show a wrong shift.
+TEST(Nrf24Sequencer, SendsAndReceivesEveryLengthFromEveryAlignmentByteExact) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  std::vector<Bytes> sent;
+  for (std::size_t n = 1; n <= hal::kRadioMaxPayload; ++n) {
+    for (std::size_t offset = 0; offset < 4; ++offset) {
+      Bytes storage(offset + n + 4, 0xA5);
+      for (std::size_t i = 0; i < n; ++i)
+        storage[offset + i] = static_cast<std::uint8_t>(0xF1u - 37u * (n + i));
+      const Bytes p(storage.begin() + static_cast<std::ptrdiff_t>(offset),
+                    storage.begin() + static_cast<std::ptrdiff_t>(offset + n));
+      bool wake = false;
+      ASSERT_TRUE(h.seq.send(std::span<const std::uint8_t>(storage).subspan(offset, n), wake));
+      ASSERT_TRUE(wake);
+      h.apply(h.seq.service(h.chip.irq_low(), h.now_ms));
+      h.settle();
+      ASSERT_EQ(h.chip.on_air.size(), sent.size() + 1);
+      EXPECT_EQ(h.chip.on_air.back(), p) << n << " bytes at offset " << offset;
+      sent.push_back(p);
+      h.end_transmission(true);
+      h.deliver(p);
+      std::array<std::uint8_t, hal::kRadioMaxPayload> out{};
+      out.fill(0x5A);
+      ASSERT_EQ(h.seq.receive(out), n);
+      EXPECT_EQ(Bytes(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n)), p)
+          << n << " bytes at offset " << offset;
+      for (std::size_t i = n; i < out.size(); ++i)
+        ASSERT_EQ(out[i], std::uint8_t{0x5A}) << "written past the payload";
+      h.expect_idle_listening();
+    }
+  }
 }
 
 }  // namespace

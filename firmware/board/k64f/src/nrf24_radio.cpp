@@ -42,23 +42,30 @@ bool Nrf24Radio::start() {
   return true;
 }
 
-bool Nrf24Radio::send(std::span<const std::uint8_t> payload) {
+// Flattened (the sequencer's send/receive and the pend inline: no second call, no spilled span or flag);
+// docs/performance.md prices these too.
+[[gnu::flatten]] bool Nrf24Radio::send(std::span<const std::uint8_t> payload) {
   bool wake = false;
   const bool queued = seq_.send(payload, wake);
   if (wake) pend_service();
   return queued;
 }
 
-std::size_t Nrf24Radio::receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) {
+[[gnu::flatten]] std::size_t Nrf24Radio::receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) {
   return seq_.receive(out);
 }
 
 hal::RadioCounters Nrf24Radio::counters() const {
+  // The last transmission's counts are added once its detached batch back to PRX is over (a few us after
+  // TX_DS), here or at the radio's next interrupt: masked, so the two do not both add them.
+  const InterruptLock lock;
+  if (spi_.detached_over()) seq_.settle_counts();
   return seq_.counters();
 }
 
 void Nrf24Radio::pend_service() {
-  pend_irq(reg::irq::kPortC);
+  // pend_irq(reg::irq::kPortC), inline: one store of a constant to a constant address.
+  reg::r32(reg::scs::nvic_ispr(reg::irq::kPortC)) = reg::scs::nvic_bit(reg::irq::kPortC);
 }
 
 std::uint32_t Nrf24Radio::armed_pcr() {
@@ -100,6 +107,9 @@ void Nrf24Radio::apply(Nrf24Sequencer::Step step) {
 
 // Flattened (apply, the SPI start and the clock inline): docs/performance.md prices these paths.
 [[gnu::flatten]] void Nrf24Radio::on_pin_interrupt() {
+  // A detached batch (to PTX, or back to PRX) may still run when send() pends this: the sequencer's next
+  // batch, and its answer, wait for its end (microseconds; its end arms the pin, so the disarm comes after).
+  spi_.wait_detached_end();
   arm_pin(false);
   apply(seq_.service(!pins_.irq.read(), clock_.now_ms()));
 }

@@ -9,7 +9,8 @@ using spi_frame::byte_of;
 using spi_frame::last;
 using spi_frame::more;
 
-/// Counters with one writer (one context): a plain load and store, no read-modify-write loop.
+/// Counters with one writer at a time (the interrupt handlers, or counters() with them masked): a plain
+/// load and store, no read-modify-write loop.
 void add(std::atomic<std::uint32_t>& counter, std::uint32_t n) {
   counter.store(counter.load(std::memory_order_relaxed) + n, std::memory_order_relaxed);
 }
@@ -105,43 +106,6 @@ void Nrf24Sequencer::started() {
   mode_ = ok_ ? Mode::kRx : Mode::kStandby;
 }
 
-bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wake) {
-  wake = false;
-  // The flag before the size: an interrupt that frees the slot between the two makes `waiting` one short
-  // at worst (a payload more is queued, which the fourth slot holds), never one too many (a refusal).
-  const std::uint32_t on_its_way = tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u;
-  std::atomic_signal_fence(std::memory_order_seq_cst);
-  const std::uint32_t waiting = tx_.size() - on_its_way;
-  if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
-    add(dropped_, 1);
-    return false;
-  }
-  TxSlot& slot = tx_.back();
-  slot.size = static_cast<std::uint8_t>(payload.size());
-  std::uint32_t* f = slot.frames.data() + kTxPayloadAt;
-  f[0] = more(nrf24::kCmdWriteTxPayload);
-  const std::size_t n = payload.size();
-#pragma GCC unroll 4
-  for (std::size_t i = 0; i + 1 < n; ++i) f[1 + i] = more(payload[i]);
-  f[n] = last(payload[n - 1]);
-  tx_.commit_push();
-  add(sent_, 1);
-  // After the push: an interrupt that finishes a transmission after this load sees the new slot.
-  std::atomic_signal_fence(std::memory_order_seq_cst);
-  wake = !on_air_.load(std::memory_order_relaxed);
-  return true;
-}
-
-std::size_t Nrf24Sequencer::receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) {
-  if (rx_.empty()) return 0;
-  const RxSlot& slot = rx_.front();
-  const std::size_t n = slot.size;
-#pragma GCC unroll 4
-  for (std::size_t i = 0; i < n; ++i) out[i] = byte_of(slot.frames[1 + i]);
-  rx_.commit_pop();
-  return n;
-}
-
 hal::RadioCounters Nrf24Sequencer::counters() const {
   return {sent_.load(std::memory_order_relaxed), retries_.load(std::memory_order_relaxed),
           losses_.load(std::memory_order_relaxed), dropped_.load(std::memory_order_relaxed)};
@@ -154,6 +118,7 @@ bool Nrf24Sequencer::timed_out(std::uint32_t now_ms) const {
 Nrf24Sequencer::Step Nrf24Sequencer::service(bool irq_asserted, std::uint32_t now_ms) {
   if (mode_ == Mode::kStandby) return {Action::kIdle, Ce::kKeep};
   if (busy_) return {Action::kBusy, Ce::kKeep};
+  if (back_to_rx_) return after_back_to_rx(irq_asserted, now_ms);
   if (mode_ == Mode::kTx) {
     // A detached batch switched to PTX (the only way into it) and is over by now: its slot is free. Every
     // later batch starts from here or from a batch_done() after here, so only this entry settles it.
@@ -169,6 +134,17 @@ Nrf24Sequencer::Step Nrf24Sequencer::service(bool irq_asserted, std::uint32_t no
   return decide(nrf24::kStatusRxPnoEmpty, 0, now_ms, Ce::kKeep);
 }
 
+Nrf24Sequencer::Step Nrf24Sequencer::after_back_to_rx(bool irq_asserted, std::uint32_t now_ms) {
+  // The detached batch back to PRX is over (Nrf24Radio waits for a detached batch's end before it calls
+  // service()): its counts, then the STATUS and width of its R_RX_PL_WID decide, as batch_done() would
+  // have. With the pin low a probe looks again instead (a flag is set now: RX_DR, the only one in PRX).
+  back_to_rx_ = false;
+  settle_counts();
+  if (irq_asserted) return probe(Ce::kKeep);
+  return decide(byte_of(misc_in_[kBackToRxFrames - 2]), byte_of(misc_in_[kBackToRxFrames - 1]), now_ms,
+                Ce::kKeep);
+}
+
 Nrf24Sequencer::Step Nrf24Sequencer::batch_done(std::uint32_t now_ms) {
   busy_ = false;
   Ce ce = ce_high_after_ ? Ce::kHigh : Ce::kKeep;
@@ -182,23 +158,20 @@ Nrf24Sequencer::Step Nrf24Sequencer::batch_done(std::uint32_t now_ms) {
       } else {
         rx_.commit_push();
       }
-      // Back to the prefilled NOPs where this read put its suffix.
-      std::fill_n(read_out_.begin() + read_width_, kRxSuffix + 1, more(nrf24::kCmdNop));
+      // Back to the prefilled NOPs where this read put its suffix (five stores, no loop).
+      static_assert(kRxSuffix + 1 == 5);
+      std::uint32_t* f = read_out_.data() + read_width_;
+      constexpr std::uint32_t kNop = more(nrf24::kCmdNop);
+      f[0] = kNop;
+      f[1] = kNop;
+      f[2] = kNop;
+      f[3] = kNop;
+      f[4] = kNop;
       break;
     }
-    case Flight::kFinishTx: {
-      const std::uint8_t status = byte_of(in_[0]);
-      const std::uint8_t arc = byte_of(in_[1]) & 0x0Fu;
-      if ((status & nrf24::kStatusTxDs) != 0) {
-        add(retries_, arc);
-      } else if ((status & nrf24::kStatusMaxRt) != 0) {
-        add(retries_, arc);
-        add(losses_, 1);
-      } else {
-        add(losses_, 1);  // timed out: FLUSH_TX dropped it
-      }
+    case Flight::kFinishTx:
+      count_finish(in_);
       break;
-    }
     case Flight::kOther:
     case Flight::kNone:
       break;
@@ -209,6 +182,26 @@ Nrf24Sequencer::Step Nrf24Sequencer::batch_done(std::uint32_t now_ms) {
   }
   flight_ = Flight::kNone;
   return decide(byte_of(in_[frames_ - 2]), byte_of(in_[frames_ - 1]), now_ms, ce);
+}
+
+void Nrf24Sequencer::count_finish(const std::uint32_t* in) const {
+  // R OBSERVE_TX's answer: STATUS (TX_DS or MAX_RT; neither after a timeout), ARC_CNT.
+  const std::uint8_t status = byte_of(in[0]);
+  const std::uint8_t arc = byte_of(in[1]) & 0x0Fu;
+  if ((status & nrf24::kStatusTxDs) != 0) {
+    add(retries_, arc);
+  } else if ((status & nrf24::kStatusMaxRt) != 0) {
+    add(retries_, arc);
+    add(losses_, 1);
+  } else {
+    add(losses_, 1);  // timed out: FLUSH_TX dropped it
+  }
+}
+
+void Nrf24Sequencer::settle_counts() const {
+  if (!counts_pending_) return;
+  counts_pending_ = false;
+  count_finish(misc_in_.data());
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::decide(std::uint8_t status, std::uint8_t width, std::uint32_t now_ms,
@@ -314,17 +307,25 @@ Nrf24Sequencer::Step Nrf24Sequencer::finish_tx(bool timeout, std::uint32_t now_m
     }
     return run(Flight::kFinishTx, ce, f, misc_in_.data(), kTxPrefix + 1u + slot.size + kTailFrames);
   }
+  // Back to PRX: a detached batch (CE low before it; at its end the engine raises CE and arms the pin) and
+  // no batch_done(): its answer (the counts, the R_RX_PL_WID) is taken at the next entry, service(), or by
+  // settle_counts() from counters() once the batch is over. Nothing is lost by the wait: a payload received
+  // meanwhile sets RX_DR (unmasked in PRX: the pin), one in the RX FIFO already is in the R_RX_PL_WID's
+  // answer, which the next entry reads, and send() wakes the service (the engine lets it wait for the end).
   std::uint32_t* f = misc_out_.data();
   prefix(f);
   f[kTxPrefix] = more(nrf24::kCmdWriteRegister | nrf24::kRegConfig);
   f[kTxPrefix + 1] = last(nrf24::kConfigRx);
   put_tail(f + kTxPrefix + 2);
+  static_assert(kBackToRxFrames == kTxPrefix + 2 + kTailFrames);
+  batch_ = {f, misc_in_.data(), kBackToRxFrames};
+  back_to_rx_ = true;
+  counts_pending_ = true;
   // A send() after this store wakes the service; one before it was seen in tx_ above (the interrupt
   // handler does not interleave with the main loop).
   on_air_.store(false, std::memory_order_relaxed);
   mode_ = Mode::kRx;
-  ce_high_after_ = true;
-  return run(Flight::kFinishTx, Ce::kLow, f, misc_in_.data(), kTxPrefix + 2u + kTailFrames);
+  return {Action::kRunDetached, Ce::kLow};
 }
 
 }  // namespace ts::firmware::k64f

@@ -14,7 +14,8 @@
 // the PORTC interrupt (the IRQ pin, a level-low interrupt, or pended by send()/poll()) and from the eDMA
 // completion interrupt of the batch before, both at priority 3, so they never preempt each other. While
 // batches run the pin's interrupt is off; it is armed again when the sequencer goes idle (by the eDMA itself,
-// with CE high, at the end of the detached batch that switches to PTX). One instance per image (the handlers
+// with CE high, at the end of the detached batches that switch to PTX and back to PRX; the PORTC handler
+// waits for such a batch's end before it starts another). One instance per image (the handlers
 // find it through a static pointer); the SPI's receive DMA channel must be 0 (its handler is
 // DMA0_IRQHandler).
 
@@ -53,6 +54,8 @@ class Nrf24Radio final : public hal::Radio {
 
   bool send(std::span<const std::uint8_t> payload) override;
   std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) override;
+  /// With the radio's interrupts masked for a moment: the last transmission's counts are added here if its
+  /// batch back to PRX is over and no interrupt has yet.
   hal::RadioCounters counters() const override;
   /// Payloads received while the RX queue was full (lost on this side).
   std::uint32_t rx_overflows() const { return seq_.rx_overflows(); }

@@ -14,6 +14,8 @@
 // interrupt is masked, so the IRQ pin then means "transmission over" and the finishing batch needs no
 // STATUS read first: R OBSERVE_TX (STATUS + ARC_CNT), FLUSH_TX (MAX_RT leaves the payload; after TX_DS the
 // FIFO is already empty), W STATUS (TX_DS | MAX_RT), then the next payload or W CONFIG (PRX) with CE low.
+// The batch back to PRX is detached like the switch to PTX (the engine raises CE at its end): its answer
+// (the counts, its R_RX_PL_WID) is taken at the next service() or by settle_counts().
 // Every batch ends with R_RX_PL_WID, whose STATUS (RX_P_NO: RX FIFO empty or not) and width decide the next
 // batch: R_RX_PAYLOAD + W STATUS (RX_DR) + R_RX_PL_WID for each waiting payload (the specification's order:
 // read, clear RX_DR, look again).
@@ -33,6 +35,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 
 #include "trackstation/firmware/hal/radio.hpp"
@@ -135,9 +138,10 @@ class Nrf24Sequencer {
   enum class Ce : std::uint8_t { kKeep, kLow, kHigh };
   /// kRun: apply ce, start batch(), call batch_done() when it is over. kRunDetached: apply ce, start
   /// batch(); when it is over the engine itself raises CE and arms the IRQ pin, and no batch_done() follows:
-  /// the sequencer is idle at once (used for the switch to PTX, after which nothing can ask for a service
-  /// until the transmission ends). kIdle: apply ce; nothing runs until the next service(). kBusy: a batch
-  /// is running; its batch_done() will look at everything again.
+  /// the sequencer is idle at once (the switch to PTX, after which nothing can ask for a service until the
+  /// transmission ends, and the switch back to PRX, answered at the next service()); the engine must not
+  /// call service() before such a batch is over. kIdle: apply ce; nothing runs until the next service().
+  /// kBusy: a batch is running; its batch_done() will look at everything again.
   enum class Action : std::uint8_t { kBusy, kRun, kRunDetached, kIdle };
   /// What the board does next; for kRun the batch is batch().
   struct Step {
@@ -169,7 +173,14 @@ class Nrf24Sequencer {
   /// false while a payload is on air (the batch that finishes it sends this one).
   bool send(std::span<const std::uint8_t> payload, bool& wake);
   std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out);
+  /// The counters. A transmission's retries and loss are counted when the batch that finished it is over:
+  /// at the sequencer's next entry, or by settle_counts() (which the engine calls before this, with the
+  /// radio's interrupts masked, once the batch is over).
   hal::RadioCounters counters() const;
+  /// Counts the transmission the detached batch back to PRX finished, if not yet counted. Only when that
+  /// batch is over and with the radio's interrupts masked (or from them). Const: the counts were decided
+  /// by the chip's answer; this only adds them.
+  void settle_counts() const;
   std::uint32_t rx_overflows() const { return rx_overflows_.load(std::memory_order_relaxed); }
   /// A transmission has been on air for tx_timeout_ms without TX_DS/MAX_RT: service() should run.
   bool timeout_due(std::uint32_t now_ms) const {
@@ -196,6 +207,8 @@ class Nrf24Sequencer {
   static constexpr std::size_t kRxSuffix = 2 + kTailFrames;  // W STATUS (RX_DR), R_RX_PL_WID
   static constexpr std::size_t kRxFrames = 1 + hal::kRadioMaxPayload + kRxSuffix;
   static constexpr std::size_t kMiscFrames = 48;
+  /// The batch back to PRX: R OBSERVE_TX, FLUSH_TX, W STATUS, W CONFIG, R_RX_PL_WID.
+  static constexpr std::size_t kBackToRxFrames = kTxPrefix + 2 + kTailFrames;
 
  private:
   enum class Mode : std::uint8_t { kStandby, kRx, kTx };
@@ -236,6 +249,7 @@ class Nrf24Sequencer {
   };
 
   bool timed_out(std::uint32_t now_ms) const;
+  [[gnu::noinline]] Step after_back_to_rx(bool irq_asserted, std::uint32_t now_ms);
   Step decide(std::uint8_t status, std::uint8_t width, std::uint32_t now_ms, Ce ce);
   Step run(Flight flight, Ce ce, const std::uint32_t* out, std::uint32_t* in, std::size_t frames);
   SpiBatch batch_{};
@@ -266,6 +280,11 @@ class Nrf24Sequencer {
     }
   }
   bool ce_high_after_ = false;
+  // The detached batch back to PRX ran (finish_tx): its R_RX_PL_WID is looked at by the next service()
+  // (ISR), its counts added once (the ISR or counters() with the ISRs masked; hence mutable).
+  bool back_to_rx_ = false;
+  mutable bool counts_pending_ = false;
+  void count_finish(const std::uint32_t* in) const;
 
   // One slot more than kTxQueue: the slot of the payload a detached batch is still writing to the chip,
   // freed at the sequencer's next entry (tx_pop_pending_).
@@ -278,7 +297,76 @@ class Nrf24Sequencer {
   std::atomic<bool> on_air_{false};                  // written by the ISR, read by send()/timeout_due()
   std::atomic<std::uint32_t> tx_started_ms_{0};      // ditto
   std::atomic<std::uint32_t> sent_{0}, dropped_{0};  // main loop
-  std::atomic<std::uint32_t> retries_{0}, losses_{0}, rx_overflows_{0};  // ISR
+  mutable std::atomic<std::uint32_t> retries_{0}, losses_{0};  // ISR (or settle_counts(), ISRs masked)
+  std::atomic<std::uint32_t> rx_overflows_{0};                 // ISR
 };
+
+// --- The main loop's calls, inline (Nrf24Radio's send()/receive() compile them into themselves: no second
+// call per payload or per tick).
+
+namespace detail {
+/// The frames of a payload's n (1..32) bytes: all but the last keep CSN low. Four frames per step from one
+/// word load (unaligned: the Cortex-M4's LDR allows it; little-endian, so byte k of the word is p[i + k]),
+/// the frames' constant bits or-ed in (about 5 cycles a byte; the byte loop took 5.75).
+inline void put_payload_frames(std::uint32_t* f, const std::uint8_t* p, std::size_t n) {
+  constexpr std::uint32_t kMore = spi_frame::kKeepSelected | spi_frame::kSelect;
+  std::size_t i = 0;
+  for (; i + 4 < n; i += 4) {  // never the last byte: it ends the command
+    std::uint32_t w;
+    std::memcpy(&w, p + i, sizeof w);
+    f[i] = kMore | (w & 0xFFu);
+    f[i + 1] = kMore | ((w >> 8) & 0xFFu);
+    f[i + 2] = kMore | ((w >> 16) & 0xFFu);
+    f[i + 3] = kMore | (w >> 24);
+  }
+#pragma GCC unroll 1
+  for (; i + 1 < n; ++i) f[i] = spi_frame::more(p[i]);
+  f[n - 1] = spi_frame::last(p[n - 1]);
+}
+
+/// The n bytes the received frames f[0..n) carry, to out.
+inline void take_payload_bytes(std::uint8_t* out, const std::uint32_t* f, std::size_t n) {
+#pragma GCC unroll 4
+  for (std::size_t i = 0; i < n; ++i) out[i] = spi_frame::byte_of(f[i]);
+}
+
+/// A counter with one writer (one context): a plain load and store, no read-modify-write loop.
+inline void add_one(std::atomic<std::uint32_t>& counter) {
+  counter.store(counter.load(std::memory_order_relaxed) + 1u, std::memory_order_relaxed);
+}
+}  // namespace detail
+
+inline bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wake) {
+  wake = false;
+  // The flag before the size: an interrupt that frees the slot between the two makes `waiting` one short
+  // at worst (a payload more is queued, which the fourth slot holds), never one too many (a refusal).
+  const std::uint32_t on_its_way = tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u;
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  const std::uint32_t waiting = tx_.size() - on_its_way;
+  if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
+    detail::add_one(dropped_);
+    return false;
+  }
+  TxSlot& slot = tx_.back();
+  slot.size = static_cast<std::uint8_t>(payload.size());
+  std::uint32_t* f = slot.frames.data() + kTxPayloadAt;
+  f[0] = spi_frame::more(nrf24::kCmdWriteTxPayload);
+  detail::put_payload_frames(f + 1, payload.data(), payload.size());
+  tx_.commit_push();
+  detail::add_one(sent_);
+  // After the push: an interrupt that finishes a transmission after this load sees the new slot.
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  wake = !on_air_.load(std::memory_order_relaxed);
+  return true;
+}
+
+inline std::size_t Nrf24Sequencer::receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) {
+  if (rx_.empty()) return 0;
+  const RxSlot& slot = rx_.front();
+  const std::size_t n = slot.size;
+  detail::take_payload_bytes(out.data(), slot.frames.data() + 1, n);
+  rx_.commit_pop();
+  return n;
+}
 
 }  // namespace ts::firmware::k64f

@@ -16,8 +16,9 @@
 // link), which writes one word to a register and starts the second, which writes another (the radio: CE
 // high, then the IRQ pin's interrupt armed).
 //
-// Context: begin() and acknowledge() from the one interrupt priority that owns the device (and start-up);
-// the buffers must stay untouched until the batch is over.
+// Context: begin(), wait_detached_end() and acknowledge() from the one interrupt priority that owns the
+// device (and start-up), detached_over() from there or with it masked; the buffers must stay untouched until
+// the batch is over.
 
 #include <cstddef>
 #include <cstdint>
@@ -53,6 +54,11 @@ class Spi {
     const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
     const auto n = static_cast<std::uint16_t>(frames);
     r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.rx_channel);
+    if (detached) {
+      // The end's second channel sets DONE when it has written: detached_over() looks at it.
+      r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.end_channels[1]);
+      detached_running_ = true;
+    }
     r32(rx + dma::kTcdDaddr) = reinterpret_cast<std::uintptr_t>(in);
     r16(rx + dma::kTcdCsr) = detached ? static_cast<std::uint16_t>(dma::kCsrDreq | dma::kCsrMajorelink |
                                                                    dma::csr_majorlinkch(dma_.end_channels[0]))
@@ -74,6 +80,20 @@ class Spi {
     r8(dma::kSerq) = static_cast<std::uint8_t>(dma_.rx_channel);
     r32(base_ + spi::kPushr) = out[0];
   }
+  /// Whether the last detached batch is over, its end's two writes done (true when none was started): the
+  /// end's second channel has set its DONE (TCD CSR; cleared by begin()).
+  bool detached_over() const {
+    return !detached_running_ ||
+           (reg::r16(reg::dma::tcd(dma_.end_channels[1]) + reg::dma::kTcdCsr) & reg::dma::kCsrDone) != 0;
+  }
+  /// Waits until the last detached batch is over (a few microseconds at most: its frames at 10 MHz), so a
+  /// batch can start. From the device's interrupt priority.
+  void wait_detached_end() {
+    if (!detached_running_) return;
+    while (!detached_over()) {
+    }
+    detached_running_ = false;
+  }
   /// Clears the completion interrupt's request (in its handler).
   void acknowledge() { reg::r8(reg::dma::kCint) = static_cast<std::uint8_t>(dma_.rx_channel); }
   /// Start-up only: begin(), wait for the end of the batch, acknowledge().
@@ -86,6 +106,7 @@ class Spi {
   std::uint32_t clock_gate_;
   Dma dma_;
   std::uint32_t end_values_[2] = {0, 0};  // the detached end's source words (read by the DMA)
+  bool detached_running_ = false;         // a detached batch started and not yet seen over
 };
 
 }  // namespace ts::firmware::k64f
