@@ -12,8 +12,8 @@
 #include <span>
 #include <vector>
 
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/k64f/arithmetic.hpp"
-#include "trackstation/firmware/k64f/ring_buffer.hpp"
 
 namespace ts::firmware::k64f {
 namespace {
@@ -89,8 +89,8 @@ TEST(K64fWrappingAdd, WrapsModuloTwoToTheThirtyTwo) {
             std::numeric_limits<std::int32_t>::max());
 }
 
-TEST(K64fRingBuffer, HoldsExactlyItsCapacityAndKeepsOrderAcrossTheWrap) {
-  RingBuffer<8> ring;
+TEST(ByteRing, HoldsExactlyItsCapacityAndKeepsOrderAcrossTheWrap) {
+  hal::ByteRing<8> ring;
   EXPECT_EQ(ring.size(), 0u);
   std::uint8_t b = 0;
   EXPECT_FALSE(ring.pop(b));
@@ -111,10 +111,10 @@ TEST(K64fRingBuffer, HoldsExactlyItsCapacityAndKeepsOrderAcrossTheWrap) {
   }
 }
 
-TEST(K64fRingBuffer, ManyBytesAtOnceTakeWhatFitsAndKeepOrderAcrossTheWrap) {
+TEST(ByteRing, ManyBytesAtOnceTakeWhatFitsAndKeepOrderAcrossTheWrap) {
   // Against a plain queue: pushes of 0..11 bytes and pops of 0..9, so the copies split at every
   // position of the wrap, the ring is filled past its capacity and drained from empty.
-  RingBuffer<8> ring;
+  hal::ByteRing<8> ring;
   std::deque<std::uint8_t> model;
   std::uint8_t next_in = 0;
   std::array<std::uint8_t, 12> in{};
@@ -149,8 +149,8 @@ TEST(K64fRingBuffer, ManyBytesAtOnceTakeWhatFitsAndKeepOrderAcrossTheWrap) {
 
 // The interrupt handler's form (uart_fifo.hpp): bytes handed one by one through push_from/pop_to with one
 // index update per call, against a plain queue, across every position of the wrap (issue 6).
-TEST(K64fRingBuffer, PushFromAndPopToTakeWhatFitsAndKeepOrderAcrossTheWrap) {
-  RingBuffer<8> ring;
+TEST(ByteRing, PushFromAndPopToTakeWhatFitsAndKeepOrderAcrossTheWrap) {
+  hal::ByteRing<8> ring;
   std::deque<std::uint8_t> model;
   std::uint8_t next_in = 0;
   for (int round = 0; round < 200; ++round) {

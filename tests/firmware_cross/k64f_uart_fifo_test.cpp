@@ -12,7 +12,7 @@
 #include <deque>
 #include <vector>
 
-#include "trackstation/firmware/k64f/ring_buffer.hpp"
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/k64f/uart_fifo.hpp"
 
 namespace ts::firmware::k64f {
@@ -121,8 +121,8 @@ template <std::size_t RxN = 1024, std::size_t TxN = 2048>
 struct Driver {
   static constexpr std::size_t kDepth = 8;  // UART0's FIFOs
   KinetisUartModel uart{kDepth, uart_watermarks(kDepth, kDepth)};
-  RingBuffer<RxN> rx;
-  RingBuffer<TxN> tx;
+  hal::ByteRing<RxN> rx;
+  hal::ByteRing<TxN> tx;
   UartServiceEvents total;
   int interrupts = 0;
 
@@ -353,7 +353,7 @@ struct DmaModel {
 // and the ring fills while a run is in flight: every byte once and in order, one transfer per run, and the
 // run's bytes never overwritten before the DMA read them.
 TEST(K64fUartTxDma, RunsOfTheRingGoOutInOrderAcrossTheWrapWithoutOverwrites) {
-  RingBuffer<16> ring;
+  hal::ByteRing<16> ring;
   UartTxDmaPump pump;
   DmaModel dma;
   std::vector<std::uint8_t> sent, wire;
@@ -374,7 +374,7 @@ TEST(K64fUartTxDma, RunsOfTheRingGoOutInOrderAcrossTheWrapWithoutOverwrites) {
 
 // Nothing to send: no transfer; a kick while one is in flight starts nothing (the completion does).
 TEST(K64fUartTxDma, AKickStartsOnlyWhenIdleAndSomethingWaits) {
-  RingBuffer<16> ring;
+  hal::ByteRing<16> ring;
   UartTxDmaPump pump;
   DmaModel dma;
   EXPECT_FALSE(pump.kick(ring, dma));

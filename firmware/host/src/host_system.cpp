@@ -22,6 +22,7 @@
 
 #include "trackstation/core/plant.hpp"
 #include "trackstation/firmware/bridge_app.hpp"
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/hal/clock.hpp"
 #include "trackstation/firmware/hal/encoders.hpp"
 #include "trackstation/firmware/hal/motor_driver.hpp"
@@ -44,49 +45,15 @@ class HostClock final : public hal::Clock {
 };
 
 // ---------------------------------------------------------------------------------------------
-// A fixed-capacity byte ring (what a UART driver keeps between its interrupt and the main loop).
-template <std::size_t N>
-class ByteRing {
- public:
-  std::size_t size() const { return size_; }
-  std::size_t free() const { return N - size_; }
-  bool push(std::uint8_t b) {
-    if (size_ == N) return false;
-    data_[(head_ + size_) % N] = b;
-    ++size_;
-    return true;
-  }
-  std::uint8_t pop() {
-    const std::uint8_t b = data_[head_];
-    head_ = (head_ + 1) % N;
-    --size_;
-    return b;
-  }
-
- private:
-  std::array<std::uint8_t, N> data_{};
-  std::size_t head_ = 0, size_ = 0;
-};
-
 /// The bridge's UART. The station's side of the line is the HostSystem's serial_write/serial_read.
 class HostSerialPort final : public hal::SerialPort {
  public:
   std::size_t writable() const override { return tx_.free(); }
-  std::size_t write(std::span<const std::uint8_t> bytes) override {
-    std::size_t n = 0;
-    for (const std::uint8_t b : bytes) {
-      if (!tx_.push(b)) break;
-      ++n;
-    }
-    return n;
-  }
-  std::size_t read(std::span<std::uint8_t> out) override {
-    std::size_t n = 0;
-    while (n < out.size() && rx_.size() > 0) out[n++] = rx_.pop();
-    return n;
-  }
-  ByteRing<1024> rx_;  // received from the station, not yet read by the bridge
-  ByteRing<2048> tx_;  // written by the bridge, not yet on the wire
+  std::size_t write(std::span<const std::uint8_t> bytes) override { return tx_.push(bytes); }
+  std::size_t read(std::span<std::uint8_t> out) override { return rx_.pop(out); }
+  // The boards' UART ring (what a driver keeps between its interrupt and the main loop).
+  hal::ByteRing<1024> rx_;  // received from the station, not yet read by the bridge
+  hal::ByteRing<2048> tx_;  // written by the bridge, not yet on the wire
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -248,9 +215,10 @@ struct HostSystem::Impl {
       line_in.pop_front();
     }
     if (line_in.empty()) credit_in = std::min(credit_in, 1.0);
-    while (credit_out >= 1.0 && uart.tx_.size() > 0) {
+    std::uint8_t out_byte = 0;
+    while (credit_out >= 1.0 && uart.tx_.pop(out_byte)) {
       credit_out -= 1.0;
-      line_out.push_back(uart.tx_.pop());
+      line_out.push_back(out_byte);
     }
     if (uart.tx_.size() == 0) credit_out = std::min(credit_out, 1.0);
 

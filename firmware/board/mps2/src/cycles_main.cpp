@@ -49,7 +49,7 @@ namespace cycles {
 constexpr std::uint16_t kSampleTimeMs = 10;
 constexpr std::size_t kMaxSamples = 110;  // the longest run (1000 ms) and 10 samples to spare
 
-/// The bridge's serial line: the board UART driver's two rings (uart.hpp's SpscByteRing, the main loop's
+/// The bridge's serial line: the board UART driver's two rings (uart.hpp's hal::ByteRing, the main loop's
 /// side of Uart0Port: the same bulk push/pop), without the UART and its interrupts under them. The
 /// station writes `to_bridge`, reads `to_station`.
 class MemorySerial final : public hal::SerialPort {
@@ -75,7 +75,7 @@ class MemorySerial final : public hal::SerialPort {
 
  private:
   static constexpr std::size_t kRingBytes = 8192;
-  mps2::SpscByteRing<kRingBytes> to_bridge_, to_station_;
+  hal::ByteRing<kRingBytes> to_bridge_, to_station_;
   std::array<std::uint8_t, kRingBytes> taken_{};
 };
 

@@ -15,74 +15,10 @@
 #include <cstring>
 #include <span>
 
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/hal/serial_port.hpp"
 
 namespace ts::firmware::mps2 {
-
-/// A fixed-capacity byte ring with one producer and one consumer in different contexts (main loop and
-/// an interrupt handler on the same core). N is a power of two.
-template <std::size_t N>
-class SpscByteRing {
-  static_assert((N & (N - 1)) == 0, "N must be a power of two");
-
- public:
-  std::size_t size() const { return static_cast<std::size_t>(head_ - tail_); }
-  std::size_t free() const { return N - size(); }
-  bool push(std::uint8_t b) {
-    const std::uint32_t head = head_;
-    if (head - tail_ == N) return false;
-    data_[head & (N - 1)] = b;
-    asm volatile("" ::: "memory");  // the byte before the index that publishes it
-    head_ = head + 1;
-    return true;
-  }
-  bool pop(std::uint8_t& b) {
-    const std::uint32_t tail = tail_;
-    if (head_ == tail) return false;
-    b = data_[tail & (N - 1)];
-    asm volatile("" ::: "memory");
-    tail_ = tail + 1;
-    return true;
-  }
-  /// Producer side, many bytes: as many of `bytes` as fit (at most two memcpy, one index update).
-  std::size_t push(std::span<const std::uint8_t> bytes) {
-    const std::uint32_t head = head_;
-    const std::size_t n = std::min<std::size_t>(bytes.size(), N - (head - tail_));
-    if (n == 0) return 0;
-    const std::size_t at = head & (N - 1);
-    const std::size_t first = std::min(n, N - at);
-    std::memcpy(data_.data() + at, bytes.data(), first);
-    if (n > first) std::memcpy(data_.data(), bytes.data() + first, n - first);  // wrapped
-    asm volatile("" ::: "memory");
-    head_ = head + static_cast<std::uint32_t>(n);
-    return n;
-  }
-  /// Consumer side, many bytes: up to out.size() (at most two memcpy, one index update). An empty ring,
-  /// the main loop's common case, returns before any copy is set up (the copy is out of line).
-  std::size_t pop(std::span<std::uint8_t> out) {
-    const std::uint32_t tail = tail_;
-    const std::uint32_t waiting = head_ - tail;
-    if (waiting == 0 || out.empty()) return 0;
-    return pop_waiting(out, tail, waiting);
-  }
-
- private:
-  [[gnu::noinline]] std::size_t pop_waiting(std::span<std::uint8_t> out, std::uint32_t tail,
-                                            std::uint32_t waiting) {
-    const std::size_t n = std::min<std::size_t>(out.size(), waiting);
-    const std::size_t at = tail & (N - 1);
-    const std::size_t first = std::min(n, N - at);
-    std::memcpy(out.data(), data_.data() + at, first);
-    if (n > first) std::memcpy(out.data() + first, data_.data(), n - first);  // wrapped
-    asm volatile("" ::: "memory");
-    tail_ = tail + static_cast<std::uint32_t>(n);
-    return n;
-  }
-
-  std::array<std::uint8_t, N> data_{};
-  volatile std::uint32_t head_ = 0;  // bytes pushed (producer's)
-  volatile std::uint32_t tail_ = 0;  // bytes popped (consumer's)
-};
 
 /// UART0 health, counted by the interrupt handlers.
 struct UartCounters {
@@ -109,8 +45,8 @@ class Uart0Port final : public hal::SerialPort {
   void on_overflow_irq();
 
  private:
-  SpscByteRing<1024> rx_;  // UART -> main loop
-  SpscByteRing<2048> tx_;  // main loop -> UART
+  hal::ByteRing<1024> rx_;  // UART -> main loop
+  hal::ByteRing<2048> tx_;  // main loop -> UART
   volatile std::uint32_t rx_bytes_ = 0, tx_bytes_ = 0, rx_ring_overruns_ = 0, hw_overruns_ = 0;
 };
 

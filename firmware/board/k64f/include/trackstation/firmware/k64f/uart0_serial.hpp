@@ -20,8 +20,8 @@
 #include <cstdint>
 #include <span>
 
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/hal/serial_port.hpp"
-#include "trackstation/firmware/k64f/ring_buffer.hpp"
 #include "trackstation/firmware/k64f/uart_fifo.hpp"
 
 namespace ts::firmware::k64f {
@@ -74,8 +74,8 @@ class Uart0Serial final : public hal::SerialPort {
   std::uint32_t baud_;
   Uart0Tx tx_mode_;
   bool running_ = false;  // start() configured the UART (a rate it can make)
-  RingBuffer<1024> rx_;
-  RingBuffer<2048> tx_;
+  hal::ByteRing<1024> rx_;
+  hal::ByteRing<2048> tx_;
   UartTxDmaPump tx_pump_;
   std::uint32_t tx_depth_ = 1;  // TX FIFO depth in datawords (PFIFO), set by start()
   volatile std::uint32_t rx_ring_overflows_ = 0;

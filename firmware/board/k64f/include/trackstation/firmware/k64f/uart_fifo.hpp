@@ -67,7 +67,7 @@ struct UartServiceEvents {
 
 /// The receive half of one UART0 status interrupt (see the header comment). Port provides
 ///   std::uint8_t s1(), rcfifo(), sfifo(), read_d(); void flush_rx(), clear_sfifo(std::uint8_t w1c);
-/// RxRing: RingBuffer's push_from(n, get) -> taken. s1: the S1 value the interrupt read first.
+/// RxRing: hal::ByteRing's push_from(n, get) -> taken. s1: the S1 value the interrupt read first.
 template <typename Port, typename RxRing>
 void uart_fifo_receive(Port& port, RxRing& rx, std::uint8_t s1, UartServiceEvents& e) {
   using namespace reg::uart;
@@ -101,7 +101,7 @@ void uart_fifo_receive(Port& port, RxRing& rx, std::uint8_t s1, UartServiceEvent
 /// One UART0 status interrupt with the TX FIFO refilled by the CPU (see the header comment): S1 read,
 /// the receive half, then the TX refill. Port adds to uart_fifo_receive's
 ///   std::uint8_t c2(), tcfifo(); void write_d(std::uint8_t), set_c2(std::uint8_t);
-/// TxRing: RingBuffer's pop_to(max, put) -> count and size().
+/// TxRing: hal::ByteRing's pop_to(max, put) -> count and size().
 template <typename Port, typename RxRing, typename TxRing>
 UartServiceEvents uart_fifo_service(Port& port, RxRing& rx, TxRing& tx, std::uint32_t tx_depth) {
   using namespace reg::uart;

@@ -1,6 +1,8 @@
 #pragma once
-// A single-producer, single-consumer byte ring between the main loop and one interrupt handler
-// (N a power of two; holds N bytes; the indices run freely modulo 2^32).
+// A single-producer, single-consumer byte ring between the main loop and one interrupt handler or DMA
+// (N a power of two; holds N bytes; the indices run freely modulo 2^32). The serial drivers' rings on
+// every board (K64F UART0, the mps2's CMSDK UART) and the cycle budget's serial stand-in: one ring, so
+// the traced stand-in is the board's code.
 //
 // Context: exactly one producer context and one consumer context; each index is written by one side
 // only and published with release/acquire, which on the Cortex-M4 is a plain load/store plus DMB.
@@ -13,11 +15,11 @@
 #include <cstring>
 #include <span>
 
-namespace ts::firmware::k64f {
+namespace ts::firmware::hal {
 
 template <std::size_t N>
-class RingBuffer {
-  static_assert(N >= 2 && (N & (N - 1)) == 0, "RingBuffer: N must be a power of two");
+class ByteRing {
+  static_assert(N >= 2 && (N & (N - 1)) == 0, "ByteRing: N must be a power of two");
 
  public:
   static constexpr std::size_t capacity() { return N; }
@@ -118,4 +120,4 @@ class RingBuffer {
   std::atomic<std::uint32_t> tail_{0};  // written by the consumer
 };
 
-}  // namespace ts::firmware::k64f
+}  // namespace ts::firmware::hal
