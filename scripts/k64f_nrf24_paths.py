@@ -28,10 +28,10 @@ COND = re.compile(r"^b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)(\.[nw])?
 # Entry function and branch decisions of each path (A, C..G: docs/performance.md, "With the K64F drivers";
 # there is no B: the batch A starts is detached, the DMA raises CE and arms the pin at its end).
 PATHS = {
-    "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "NN" "TTT" "T" "T" "N" "NTTNN" "TN" "N"),
-    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "NN" "TTNTTT" "T" "TN" "N"),
+    "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "NN" "TTT" "T" "T" "N" "NTTNN" "TT" "N"),
+    "C_pin_tx_finish_to_rx": ("PORTC_IRQHandler", "N" "NN" "TTNTTT" "T" "TT" "N"),
     "C2_pin_tx_finish_next": ("PORTC_IRQHandler", "N" "NN" "TTNTTT" "NN" "NTNNT" "N"),
-    "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TTNTTNN" "NTNT"),
+    "D2_dma_finish_next_done": ("DMA0_IRQHandler", "N" "T" "NNT" "T" "TNNTTNN" "NTNT"),
     "E_pin_rx_probe": ("PORTC_IRQHandler", "N" "T" "TTNNN" "NTNNT" "N"),
     "F_dma_probe_done_read": ("DMA0_IRQHandler", "N" "T" "NT" "N" "NNN" "T" "NTNNT" "N"),
     "G_dma_read_done_idle": ("DMA0_IRQHandler", "N" "T" "T" "N" "T" "NTTNT" "NTNT"),

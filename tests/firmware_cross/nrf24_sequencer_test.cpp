@@ -256,14 +256,14 @@ class Harness {
   }
   void apply(Nrf24Sequencer::Step step) {
     for (;;) {
-      if (step.ce == Nrf24Sequencer::Ce::kLow) chip.set_ce(false);
-      if (step.ce == Nrf24Sequencer::Ce::kHigh) chip.set_ce(true);
-      if (step.action == Nrf24Sequencer::Action::kRunDetached) {
+      if (step.ce() == Nrf24Sequencer::Ce::kLow) chip.set_ce(false);
+      if (step.ce() == Nrf24Sequencer::Ce::kHigh) chip.set_ce(true);
+      if (step.action() == Nrf24Sequencer::Action::kRunDetached) {
         chip.transfer(seq.batch());
         chip.set_ce(true);  // the engine raises CE (and arms the pin) when the batch is over
         return;
       }
-      if (step.action != Nrf24Sequencer::Action::kRun) return;
+      if (step.action() != Nrf24Sequencer::Action::kRun) return;
       chip.transfer(seq.batch());
       step = seq.batch_done(now_ms);
     }
@@ -351,7 +351,7 @@ TEST(Nrf24Sequencer, RefusesEverySendWhenTheChipDoesNotAnswer) {
   EXPECT_FALSE(h.send(payload(4, 1)));
   EXPECT_EQ(h.counters().dropped, 1u);
   EXPECT_EQ(h.counters().sent, 0u);
-  EXPECT_EQ(h.seq.service(true, h.now_ms).action, Nrf24Sequencer::Action::kIdle);
+  EXPECT_EQ(h.seq.service(true, h.now_ms).action(), Nrf24Sequencer::Action::kIdle);
 }
 
 TEST(Nrf24Sequencer, SendsAPayloadWithCeHighUntilTxDsThenListensAgain) {
@@ -447,7 +447,7 @@ TEST(Nrf24Sequencer, NothingRunsWithoutAnEvent) {
   Harness h;
   ASSERT_TRUE(h.start());
   const int batches = h.chip.batches;
-  EXPECT_EQ(h.seq.service(false, h.now_ms).action, Nrf24Sequencer::Action::kIdle);
+  EXPECT_EQ(h.seq.service(false, h.now_ms).action(), Nrf24Sequencer::Action::kIdle);
   h.pass_ms(100);
   EXPECT_FALSE(h.seq.timeout_due(h.now_ms));
   EXPECT_EQ(h.chip.batches, batches);

@@ -82,9 +82,9 @@ void Nrf24Radio::arm_pin(bool armed) const {
 }
 
 void Nrf24Radio::apply(Nrf24Sequencer::Step step) {
-  if (step.ce == Nrf24Sequencer::Ce::kLow) pins_.ce.clear();
-  if (step.ce == Nrf24Sequencer::Ce::kHigh) pins_.ce.set();
-  switch (step.action) {
+  if (step.ce() == Nrf24Sequencer::Ce::kLow) pins_.ce.clear();
+  if (step.ce() == Nrf24Sequencer::Ce::kHigh) pins_.ce.set();
+  switch (step.action()) {
     case Nrf24Sequencer::Action::kRun: {
       batch_running_ = true;
       const SpiBatch& batch = seq_.batch();

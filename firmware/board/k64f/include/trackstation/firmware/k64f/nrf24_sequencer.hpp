@@ -144,9 +144,17 @@ class Nrf24Sequencer {
   /// kBusy: a batch is running; its batch_done() will look at everything again.
   enum class Action : std::uint8_t { kBusy, kRun, kRunDetached, kIdle };
   /// What the board does next; for kRun the batch is batch().
-  struct Step {
-    Action action = Action::kIdle;
-    Ce ce = Ce::kKeep;
+  /// Both fields in one integer, so that GCC returns it in a register (as a struct of two bytes it went
+  /// through the stack at every return: a store, two loads and two bit inserts per call level).
+  class Step {
+   public:
+    constexpr Step(Action action = Action::kIdle, Ce ce = Ce::kKeep)
+        : bits_(static_cast<std::uint16_t>(static_cast<unsigned>(action) | static_cast<unsigned>(ce) << 8)) {}
+    constexpr Action action() const { return static_cast<Action>(bits_ & 0xFFu); }
+    constexpr Ce ce() const { return static_cast<Ce>(bits_ >> 8); }
+
+   private:
+    std::uint16_t bits_;
   };
 
   explicit Nrf24Sequencer(const Nrf24Config& config);

@@ -38,7 +38,13 @@ class Spi {
 
   /// base: reg::spi::kSpi0..2; clock_gate: its SIM_SCGC6 bit.
   constexpr Spi(std::uintptr_t base, std::uint32_t clock_gate, Dma dma)
-      : base_(base), clock_gate_(clock_gate), dma_(dma) {}
+      : base_(base),
+        clock_gate_(clock_gate),
+        dma_(dma),
+        rx_tcd_(reg::dma::tcd(dma.rx_channel)),
+        tx_tcd_(reg::dma::tcd(dma.tx_channel)),
+        link_to_tx_(
+            static_cast<std::uint16_t>(reg::dma::kIterElink | reg::dma::iter_linkch(dma.tx_channel))) {}
 
   /// Clock gates (DSPI, DMAMUX, eDMA), master mode, CTAR0 as above, RFDF as a DMA request, the TCD fields
   /// that never change, the DMAMUX channel.
@@ -51,25 +57,25 @@ class Spi {
   /// interrupt at its end but the two set_detached_end() writes.
   void begin(const std::uint32_t* out, std::uint32_t* in, std::size_t frames, bool detached = false) {
     using namespace reg;
-    const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
+    const std::uintptr_t rx = rx_tcd_;  // the TCD addresses and the link bits are the constructor's
     const auto n = static_cast<std::uint16_t>(frames);
-    r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.rx_channel);
     if (detached) {
       // The end's second channel sets DONE when it has written: detached_over() looks at it.
       r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.end_channels[1]);
       detached_running_ = true;
     }
+    r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.rx_channel);
     r32(rx + dma::kTcdDaddr) = reinterpret_cast<std::uintptr_t>(in);
     r16(rx + dma::kTcdCsr) = detached ? static_cast<std::uint16_t>(dma::kCsrDreq | dma::kCsrMajorelink |
                                                                    dma::csr_majorlinkch(dma_.end_channels[0]))
                                       : static_cast<std::uint16_t>(dma::kCsrIntmajor | dma::kCsrDreq);
     if (n > 1) {
-      const std::uintptr_t tx = dma::tcd(dma_.tx_channel);
+      const std::uintptr_t tx = tx_tcd_;
       r8(dma::kCdne) = static_cast<std::uint8_t>(dma_.tx_channel);
       r32(tx + dma::kTcdSaddr) = reinterpret_cast<std::uintptr_t>(out + 1);
       r16(tx + dma::kTcdCiter) = static_cast<std::uint16_t>(n - 1);
       r16(tx + dma::kTcdBiter) = static_cast<std::uint16_t>(n - 1);
-      const auto linked = static_cast<std::uint16_t>(dma::kIterElink | dma::iter_linkch(dma_.tx_channel) | n);
+      const auto linked = static_cast<std::uint16_t>(link_to_tx_ | n);
       r16(rx + dma::kTcdCiter) = linked;
       r16(rx + dma::kTcdBiter) = linked;
     } else {
@@ -107,6 +113,9 @@ class Spi {
   Dma dma_;
   std::uint32_t end_values_[2] = {0, 0};  // the detached end's source words (read by the DMA)
   bool detached_running_ = false;         // a detached batch started and not yet seen over
+  std::uintptr_t rx_tcd_;                 // dma::tcd(rx_channel)
+  std::uintptr_t tx_tcd_;                 // dma::tcd(tx_channel)
+  std::uint16_t link_to_tx_;              // CITER/BITER ELINK with LINKCH = tx_channel
 };
 
 }  // namespace ts::firmware::k64f
