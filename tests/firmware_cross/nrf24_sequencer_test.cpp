@@ -578,9 +578,28 @@ TEST(Nrf24Sequencer, ReadsAPayloadTheBatchBackToRxFoundAtTheNextEntryWithThePinH
   h.expect_idle_listening();
 }
 
-// send() builds the W_TX_PAYLOAD frames four at a time from unaligned word loads and receive() takes the
-// bytes out of the frames: every length (the word steps, the byte tail, the last frame that ends the
-// command), every alignment of the caller's buffer, bytes whose high bits would show a wrong shift.
+// The TX slots keep their frames between uses: a payload longer than the slot's last one must not carry
+// that one's last frame (CSN up) or the R_RX_PL_WID written after it into its own frames.
+TEST(Nrf24Sequencer, ALongerPayloadInASlotCarriesNothingOfTheShorterOneBefore) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  std::vector<Bytes> sent;
+  for (const std::size_t n : {1, 32, 2, 31, 5, 20, 1, 4, 13, 29, 32, 1}) {
+    // Four at once, each slot once with this length: the first goes on air, the other three are written
+    // by the batches that finish the one before (their R_RX_PL_WID after them, in the slot).
+    for (int slot = 0; slot < 4; ++slot) {
+      sent.push_back(payload(n, static_cast<std::uint8_t>(0x80 + n + static_cast<std::size_t>(slot))));
+      ASSERT_TRUE(h.send(sent.back()));
+    }
+    for (int slot = 0; slot < 4; ++slot) h.end_transmission(true);
+  }
+  EXPECT_EQ(h.chip.on_air, sent);
+  h.expect_idle_listening();
+}
+
+// send() stores the payload bytes into the W_TX_PAYLOAD frames and receive() takes them out of the frames:
+// every length (the unrolled steps, the tail, the last frame that ends the command), every alignment of the
+// caller's buffer, bytes whose high bits would show a wrong shift.
 TEST(Nrf24Sequencer, SendsAndReceivesEveryLengthFromEveryAlignmentByteExact) {
   Harness h;
   ASSERT_TRUE(h.start());

@@ -53,6 +53,11 @@ void put_tail(std::uint32_t* at) {
 Nrf24Sequencer::Nrf24Sequencer(const Nrf24Config& config) : config_(config) {
   read_out_[0] = more(nrf24::kCmdReadRxPayload);
   for (std::size_t i = 1; i < read_out_.size(); ++i) read_out_[i] = more(nrf24::kCmdNop);
+  // The TX slots' W_TX_PAYLOAD frame, and their payload frames as put_payload_frames() expects them.
+  for (TxSlot& slot : tx_.slots) {
+    slot.frames[kTxPayloadAt] = more(nrf24::kCmdWriteTxPayload);
+    for (std::size_t i = 0; i < hal::kRadioMaxPayload; ++i) slot.frames[kTxPayloadAt + 1 + i] = more(0);
+  }
 }
 
 SpiBatch Nrf24Sequencer::configuration_batch() {

@@ -33,6 +33,7 @@
 
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -313,22 +314,23 @@ class Nrf24Sequencer {
 // call per payload or per tick).
 
 namespace detail {
-/// The frames of a payload's n (1..32) bytes: all but the last keep CSN low. Four frames per step from one
-/// word load (unaligned: the Cortex-M4's LDR allows it; little-endian, so byte k of the word is p[i + k]),
-/// the frames' constant bits or-ed in (about 5 cycles a byte; the byte loop took 5.75).
-inline void put_payload_frames(std::uint32_t* f, const std::uint8_t* p, std::size_t n) {
+/// A TX slot's payload frames f[0..32) for the n (1..32) bytes at p; previous: the slot's last payload size
+/// (0: none). Between uses the frames hold "more" (CONT, PCS0) in their upper bytes, except the last frame
+/// of the previous payload and the second frame of the R_RX_PL_WID after it (written when the batch that
+/// finished the payload before sent it, finish_tx): both "last" (CONT 0), they go back first (the
+/// R_RX_PL_WID's first frame is a "more" frame already). Then each byte but the last is stored into TXDATA
+/// [7:0] alone (byte 0 of the frame: little-endian), and the last frame is written whole (CSN rises after
+/// it): about 2 cycles a byte.
+inline void put_payload_frames(std::uint32_t* f, std::size_t previous, const std::uint8_t* p, std::size_t n) {
+  static_assert(std::endian::native == std::endian::little, "TXDATA [7:0] is the frame's first byte");
   constexpr std::uint32_t kMore = spi_frame::kKeepSelected | spi_frame::kSelect;
-  std::size_t i = 0;
-  for (; i + 4 < n; i += 4) {  // never the last byte: it ends the command
-    std::uint32_t w;
-    std::memcpy(&w, p + i, sizeof w);
-    f[i] = kMore | (w & 0xFFu);
-    f[i + 1] = kMore | ((w >> 8) & 0xFFu);
-    f[i + 2] = kMore | ((w >> 16) & 0xFFu);
-    f[i + 3] = kMore | (w >> 24);
+  if (previous != 0) {
+    f[previous - 1] = kMore;
+    if (previous + 1 < hal::kRadioMaxPayload) f[previous + 1] = kMore;
   }
-#pragma GCC unroll 1
-  for (; i + 1 < n; ++i) f[i] = spi_frame::more(p[i]);
+  auto* const txdata = reinterpret_cast<std::uint8_t*>(f);  // unsigned char: may alias the frames
+#pragma GCC unroll 4
+  for (std::size_t i = 0; i + 1 < n; ++i) txdata[4 * i] = p[i];
   f[n - 1] = spi_frame::last(p[n - 1]);
 }
 
@@ -356,10 +358,10 @@ inline bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wa
     return false;
   }
   TxSlot& slot = tx_.back();
+  // W_TX_PAYLOAD's command frame is the constructor's (nothing else writes it).
+  detail::put_payload_frames(slot.frames.data() + kTxPayloadAt + 1, slot.size, payload.data(),
+                             payload.size());
   slot.size = static_cast<std::uint8_t>(payload.size());
-  std::uint32_t* f = slot.frames.data() + kTxPayloadAt;
-  f[0] = spi_frame::more(nrf24::kCmdWriteTxPayload);
-  detail::put_payload_frames(f + 1, payload.data(), payload.size());
   tx_.commit_push();
   detail::add_one(sent_);
   // After the push: an interrupt that finishes a transmission after this load sees the new slot.
