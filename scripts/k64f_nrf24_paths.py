@@ -99,33 +99,49 @@ class Image:
         return {"instructions": totals[0], "cycles": totals[1], "bound": totals[2]}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def arguments(doc):
+    """The command line both path pricers take: --elf, --objdump, --nm, --check JSON."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("--elf", required=True)
     ap.add_argument("--objdump", default="arm-none-eabi-objdump")
     ap.add_argument("--nm", default="arm-none-eabi-nm")
     ap.add_argument("--check", help="scripts/k64f_driver_costs.json: exit 1 when a price differs from it")
-    args = ap.parse_args()
-    image = Image(args.elf, args.objdump, args.nm)
-    expected = {}
-    if args.check:
-        with open(args.check) as f:
-            expected = json.load(f)["nrf24"]["paths"]
+    return ap.parse_args()
+
+
+def price_paths(image, paths, expected, tool):
+    """Walks and prices every path, prints one line each (with the json's figure when it differs from
+    `expected`, the json section's "paths"). Returns ({name: price} of the paths that walked, status): status 1
+    when a walk failed or a price differs."""
+    width = max(len(name) for name in paths) + 1
     status = 0
-    for name, (start, decisions) in PATHS.items():
+    prices = {}
+    for name, (start, decisions) in paths.items():
         try:
             p = image.price(image.walk(start, decisions))
         except ValueError as e:
-            print("k64f_nrf24_paths: %s: %s (the decisions no longer fit the code)" % (name, e), file=sys.stderr)
+            print("%s: %s: %s (the decisions no longer fit the code)" % (tool, name, e), file=sys.stderr)
             status = 1
             continue
-        line = "%-26s %4d instructions %4d cycles (P = 3: %d)" % (name, p["instructions"], p["cycles"], p["bound"])
+        prices[name] = p
+        line = "%-*s %4d instructions %4d cycles (P = 3: %d)" % (width, name, p["instructions"], p["cycles"],
+                                                               p["bound"])
         want = expected.get(name)
         if want is not None and (want["cycles"], want["bound"]) != (p["cycles"], p["bound"]):
             line += "   json: %d (%d)" % (want["cycles"], want["bound"])
             status = 1
         print(line)
-    return status
+    return prices, status
+
+
+def main():
+    args = arguments(__doc__)
+    image = Image(args.elf, args.objdump, args.nm)
+    expected = {}
+    if args.check:
+        with open(args.check) as f:
+            expected = json.load(f)["nrf24"]["paths"]
+    return price_paths(image, PATHS, expected, "k64f_nrf24_paths")[1]
 
 
 if __name__ == "__main__":

@@ -13,13 +13,12 @@ Usage: k64f_uart0_paths.py --elf build/firmware-cross/images/bridge-k64f.elf [--
 --check exits 1 when a path's price or a derived cost differs from the json's.
 """
 
-import argparse
 import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from k64f_nrf24_paths import Image  # noqa: E402  (the walker and the pricing)
+from k64f_nrf24_paths import Image, arguments, price_paths  # noqa: E402  (the walker, the pricing, the check)
 
 
 def rx(n):
@@ -63,34 +62,13 @@ def derived(prices):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--elf", required=True)
-    ap.add_argument("--objdump", default="arm-none-eabi-objdump")
-    ap.add_argument("--nm", default="arm-none-eabi-nm")
-    ap.add_argument("--check", help="scripts/k64f_driver_costs.json: exit 1 when a price differs from it")
-    args = ap.parse_args()
+    args = arguments(__doc__)
     image = Image(args.elf, args.objdump, args.nm)
     uart = {}
     if args.check:
         with open(args.check) as f:
             uart = json.load(f)["uart0"]
-    expected = uart.get("paths", {})
-    status = 0
-    prices = {}
-    for name, (start, decisions) in PATHS.items():
-        try:
-            p = image.price(image.walk(start, decisions))
-        except ValueError as e:
-            print("k64f_uart0_paths: %s: %s (the decisions no longer fit the code)" % (name, e), file=sys.stderr)
-            status = 1
-            continue
-        prices[name] = p
-        line = "%-18s %4d instructions %4d cycles (P = 3: %d)" % (name, p["instructions"], p["cycles"], p["bound"])
-        want = expected.get(name)
-        if want is not None and (want["cycles"], want["bound"]) != (p["cycles"], p["bound"]):
-            line += "   json: %d (%d)" % (want["cycles"], want["bound"])
-            status = 1
-        print(line)
+    prices, status = price_paths(image, PATHS, uart.get("paths", {}), "k64f_uart0_paths")
     if len(prices) == len(PATHS):
         for key, value in derived(prices).items():
             line = "%-28s %g" % (key, value)

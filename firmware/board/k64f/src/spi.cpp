@@ -26,23 +26,11 @@ void Spi::start() {
   // Receive channel: POPR -> memory, 4 bytes per request, the destination set per batch.
   const std::uintptr_t rx = dma::tcd(dma_.rx_channel);
   r32(rx + dma::kTcdSaddr) = base_ + spi::kPopr;
-  r16(rx + dma::kTcdSoff) = 0;
-  r16(rx + dma::kTcdAttr) = dma::kAttr32Bit;
-  r32(rx + dma::kTcdNbytes) = 4;
-  r32(rx + dma::kTcdSlast) = 0;
-  r16(rx + dma::kTcdDoff) = 4;
-  r32(rx + dma::kTcdDlastsga) = 0;
-  r16(rx + dma::kTcdCsr) = dma::kCsrIntmajor | dma::kCsrDreq;
+  dma::write_fixed(rx, {.doff = 4, .csr = dma::kCsrIntmajor | dma::kCsrDreq});
   // Transmit channel: memory -> PUSHR, started only by the receive channel's link (no DMAMUX source).
   const std::uintptr_t tx = dma::tcd(dma_.tx_channel);
-  r16(tx + dma::kTcdSoff) = 4;
-  r16(tx + dma::kTcdAttr) = dma::kAttr32Bit;
-  r32(tx + dma::kTcdNbytes) = 4;
-  r32(tx + dma::kTcdSlast) = 0;
   r32(tx + dma::kTcdDaddr) = base_ + spi::kPushr;
-  r16(tx + dma::kTcdDoff) = 0;
-  r32(tx + dma::kTcdDlastsga) = 0;
-  r16(tx + dma::kTcdCsr) = 0;
+  dma::write_fixed(tx, {.soff = 4});
 
   r8(dmamux::chcfg(dma_.rx_channel)) = 0;
   r8(dmamux::chcfg(dma_.tx_channel)) = 0;
@@ -63,18 +51,12 @@ void Spi::set_detached_end(std::uintptr_t address0, std::uint32_t value0, std::u
     const std::uintptr_t t = dma::tcd(channel);
     r8(dmamux::chcfg(channel)) = 0;  // no request source: started by links only
     r32(t + dma::kTcdSaddr) = reinterpret_cast<std::uintptr_t>(&end_values_[i]);
-    r16(t + dma::kTcdSoff) = 0;
-    r16(t + dma::kTcdAttr) = dma::kAttr32Bit;
-    r32(t + dma::kTcdNbytes) = 4;
-    r32(t + dma::kTcdSlast) = 0;
     r32(t + dma::kTcdDaddr) = addresses[i];
-    r16(t + dma::kTcdDoff) = 0;
     r16(t + dma::kTcdCiter) = 1;
-    r32(t + dma::kTcdDlastsga) = 0;
     r16(t + dma::kTcdBiter) = 1;
-    r16(t + dma::kTcdCsr) =
-        i == 0 ? static_cast<std::uint16_t>(dma::kCsrMajorelink | dma::csr_majorlinkch(dma_.end_channels[1]))
-               : 0;
+    dma::write_fixed(t, {.csr = i == 0 ? static_cast<std::uint16_t>(
+                                             dma::kCsrMajorelink | dma::csr_majorlinkch(dma_.end_channels[1]))
+                                       : std::uint16_t{0}});
   }
 }
 

@@ -50,14 +50,9 @@ void Uart0Serial::start() {
     r32(sim::kScgc6) |= dma::kSimScgc6Dmamux;
     r32(dma::kSimScgc7) |= dma::kSimScgc7Dma;
     const std::uintptr_t t = dma::tcd(kUart0TxDmaChannel);
-    r16(t + dma::kTcdSoff) = 1;
-    r16(t + dma::kTcdAttr) = dma::kAttr8Bit;
-    r32(t + dma::kTcdNbytes) = 1;
-    r32(t + dma::kTcdSlast) = 0;
     r32(t + dma::kTcdDaddr) = kUart + uart::kD;
-    r16(t + dma::kTcdDoff) = 0;
-    r32(t + dma::kTcdDlastsga) = 0;
-    r16(t + dma::kTcdCsr) = dma::kCsrIntmajor | dma::kCsrDreq;
+    dma::write_fixed(
+        t, {.soff = 1, .attr = dma::kAttr8Bit, .nbytes = 1, .csr = dma::kCsrIntmajor | dma::kCsrDreq});
     r8(dmamux::chcfg(kUart0TxDmaChannel)) = 0;
     r8(dmamux::chcfg(kUart0TxDmaChannel)) =
         static_cast<std::uint8_t>(dmamux::kChcfgEnbl | dmamux::kSourceUart0Tx);

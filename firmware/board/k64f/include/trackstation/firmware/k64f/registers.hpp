@@ -371,6 +371,27 @@ constexpr std::uint16_t csr_majorlinkch(unsigned channel) {
 }
 constexpr std::uint16_t kCsrDreq = 1u << 3;  // clear ERQ when the major loop ends
 constexpr std::uint16_t kCsrIntmajor = 1u << 1;
+
+/// The TCD fields a channel keeps for all its transfers; what changes per transfer (SADDR or DADDR,
+/// CITER/BITER) its user writes. Offsets are signed (two's complement in the register).
+struct TcdFixed {
+  std::int16_t soff = 0;
+  std::uint16_t attr = kAttr32Bit;
+  std::uint32_t nbytes = 4;
+  std::int32_t slast = 0;
+  std::int16_t doff = 0;
+  std::int32_t dlastsga = 0;
+  std::uint16_t csr = 0;
+};
+inline void write_fixed(std::uintptr_t tcd_address, const TcdFixed& f) {
+  r16(tcd_address + kTcdSoff) = static_cast<std::uint16_t>(f.soff);
+  r16(tcd_address + kTcdAttr) = f.attr;
+  r32(tcd_address + kTcdNbytes) = f.nbytes;
+  r32(tcd_address + kTcdSlast) = static_cast<std::uint32_t>(f.slast);
+  r16(tcd_address + kTcdDoff) = static_cast<std::uint16_t>(f.doff);
+  r32(tcd_address + kTcdDlastsga) = static_cast<std::uint32_t>(f.dlastsga);
+  r16(tcd_address + kTcdCsr) = f.csr;
+}
 }  // namespace dma
 
 // --- UART0's transmitter on eDMA channel 8 (issue 6, the UART0 driver; channels 0..3 are the radio's).
