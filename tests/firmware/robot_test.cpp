@@ -403,6 +403,12 @@ TEST(RobotApp, HeartbeatLossMidRunRampsTheWheelsToRest) {
   EXPECT_FALSE(last.flags & link::telemetry_flag::kRunning);
   EXPECT_LE(std::abs(last.wheel_left_mps), 0.001f);  // below 1 mm/s before rounding
   EXPECT_LE(std::abs(last.wheel_right_mps), 0.001f);
+  // The ramp's last sample, and only it, says the wheels are at rest.
+  EXPECT_TRUE(last.flags & link::telemetry_flag::kAtRest);
+  std::size_t at_rest_samples = 0;
+  for (const auto& t : station.telemetry)
+    at_rest_samples += (t.flags & link::telemetry_flag::kAtRest) ? 1 : 0;
+  EXPECT_EQ(at_rest_samples, 1u);
   // The ramp stayed within the acceleration limit: no wheel command faster than 1 m/s^2 down.
   for (std::size_t i = 1; i < station.telemetry.size(); ++i) {
     const auto& a = station.telemetry[i - 1];
@@ -442,6 +448,14 @@ TEST(RobotApp, EmergencyStopActsAtTheNextControlSample) {
   station.run_ms(400);
   EXPECT_LT(std::abs(system.wheel_speeds().left_mps), 1e-3);
   EXPECT_LT(std::abs(system.wheel_speeds().right_mps), 1e-3);
+  // The ramp ended with one sample flagged at rest (e-stop flag kept); no stop telemetry after it.
+  station.run_ms(300);
+  ASSERT_FALSE(station.telemetry.empty());
+  const link::TelemetrySample& last = station.telemetry.back();
+  EXPECT_EQ(last.flags, link::telemetry_flag::kEmergencyStop | link::telemetry_flag::kAtRest);
+  const std::size_t count = station.telemetry.size();
+  station.run_ms(500);
+  EXPECT_EQ(station.telemetry.size(), count);
 }
 
 TEST(RobotApp, StopAbortsAndEveryTransitionIsReported) {

@@ -197,6 +197,34 @@ TEST_F(SessionTest, FramesOfAnotherProtocolVersionAreToldAndNamedWhenTheHandshak
       << failure.toStdString();
 }
 
+TEST_F(SessionTest, TheStopRampIsOverAtItsAtRestSampleOrAfterThreeQuietPeriods) {
+  handshake();
+  TelemetrySample s;
+  s.flags = telemetry_flag::kEmergencyStop;  // ramping to rest after an emergency stop
+  const auto feed = [&](std::uint32_t t_ms) {
+    s.t_ms = t_ms;
+    transport.feed(frame_of(telemetry_pose(s), kRobot, robot_seq++));
+    transport.feed(frame_of(telemetry_control(s), kRobot, robot_seq++));
+  };
+  feed(100);
+  run_for(100);
+  feed(200);
+  EXPECT_TRUE(session.robot_stopping());
+  run_for(10);
+  s.flags = telemetry_flag::kEmergencyStop | telemetry_flag::kAtRest;  // the ramp's last sample
+  feed(300);
+  EXPECT_FALSE(session.robot_stopping());  // at once, not three periods later
+
+  // A robot that does not set the flag: the ramp is over three sample periods after its last sample.
+  s.flags = telemetry_flag::kFailsafe;
+  feed(400);
+  EXPECT_TRUE(session.robot_stopping());
+  run_for(290);
+  EXPECT_TRUE(session.robot_stopping());
+  run_for(20);
+  EXPECT_FALSE(session.robot_stopping());
+}
+
 TEST_F(SessionTest, StartFailsWhenTheTransportCannotOpen) {
   transport.fail_open = true;
   EXPECT_FALSE(session.start());

@@ -425,12 +425,12 @@ void RobotApp::control_sample() {
                                      wheel_base_m_);  // Eqs. 3-4
     t.v_cmd_mps = body.v_mps;
     t.omega_cmd_radps = body.omega_radps;
-    t.flags = stop_flags_;
+    const bool at_rest = !ramping_ && std::abs(t.wheel_left_mps) < kRestSpeedMps &&
+                         std::abs(t.wheel_right_mps) < kRestSpeedMps;
+    t.flags = static_cast<std::uint8_t>(stop_flags_ | (at_rest ? link::telemetry_flag::kAtRest : 0u));
     send_telemetry(t);
     ++sample_index_;
-    if (!ramping_ && std::abs(t.wheel_left_mps) < kRestSpeedMps &&
-        std::abs(t.wheel_right_mps) < kRestSpeedMps)
-      stopping_ = false;
+    if (at_rest) stopping_ = false;  // the station is told by the flag: no more ramp samples follow
     return;
   }
 

@@ -540,8 +540,8 @@ void Session::on_telemetry_half(std::uint32_t t_ms, const TelemetryPose* pose,
   if (last_telemetry_t_ms_ && t_ms > *last_telemetry_t_ms_)
     telemetry_period_ms_ = t_ms - *last_telemetry_t_ms_;
   last_telemetry_t_ms_ = t_ms;
-  if (flags & telemetry_flag::kRunning)
-    last_stop_telemetry_ms_.reset();
+  if (flags & (telemetry_flag::kRunning | telemetry_flag::kAtRest))
+    last_stop_telemetry_ms_.reset();  // running, or the ramp's last sample: the wheels are at rest
   else
     last_stop_telemetry_ms_ = now_ms();  // the ramp to rest after a stop (firmware: robot_app.cpp)
   if (start_request_ && (flags & telemetry_flag::kRunning)) {

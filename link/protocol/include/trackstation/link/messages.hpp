@@ -152,6 +152,9 @@ inline constexpr std::uint8_t kWheelSaturated = 1u << 1;  ///< a wheel command h
 inline constexpr std::uint8_t kFailsafe = 1u << 2;        ///< heartbeat lost, ramping to rest
 inline constexpr std::uint8_t kEmergencyStop = 1u << 3;
 inline constexpr std::uint8_t kFinished = 1u << 4;  ///< last trajectory sample reached
+/// After a stop (Stop, emergency stop, failsafe): the wheels came to rest; the ramp's last sample, after
+/// which the robot accepts SetParameters and UploadBegin again. Stations that do not know the bit ignore it.
+inline constexpr std::uint8_t kAtRest = 1u << 5;
 }  // namespace telemetry_flag
 
 /// A telemetry sample does not fit one 23-byte radio payload (it needs 39 bytes), so each control

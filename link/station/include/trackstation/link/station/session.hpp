@@ -154,7 +154,8 @@ class Session : public QObject {
   /// True while the robot is still coming to rest after a run stopped early (Stop, emergency stop,
   /// failsafe): it sends telemetry without the running flag until its wheels are at rest, and it
   /// refuses SetParameters and UploadBegin until then. Here: such a sample came less than three of
-  /// its sample periods ago (transport time; the period from the samples' t_ms, at least 100 ms).
+  /// its sample periods ago (transport time; the period from the samples' t_ms, at least 100 ms), and
+  /// the ramp's last sample (flag at rest) has not come since: that one ends it at once.
   bool robot_stopping() const;
   Transport& transport() { return transport_; }
   const SessionConfig& config() const { return config_; }
