@@ -38,6 +38,7 @@ class Nrf24Model {
   }
 
   bool absent = false;                  ///< MISO floats high: every answer 0xFF, nothing takes effect
+  bool miso_low = false;                ///< MISO stuck low: every answer 0x00 (the commands still act)
   bool corrupt_next_width = false;      ///< R_RX_PL_WID answers 33 once (a corrupt packet)
   std::function<void()> before_ce_low;  ///< runs once, just before CE goes low
   std::vector<Bytes> on_air;            ///< every payload that started a transmission, in order
@@ -120,7 +121,7 @@ class Nrf24Model {
         data.push_back(byte);
         in = data.size() <= answer.size() ? answer[data.size() - 1] : 0x00;
       }
-      b.in[i] = absent ? 0xFFu : in;
+      b.in[i] = absent ? 0xFFu : miso_low ? 0u : in;
       if ((frame & spi_frame::kKeepSelected) == 0) {
         selected = false;
         if (!absent) execute(command, data);
@@ -255,7 +256,11 @@ class Harness {
     return ok;
   }
   void apply(Nrf24Sequencer::Step step) {
-    for (;;) {
+    for (int i = 0;; ++i) {
+      if (i == 100) {
+        ADD_FAILURE() << "the batches never end";
+        return;
+      }
       if (step.ce() == Nrf24Sequencer::Ce::kLow) chip.set_ce(false);
       if (step.ce() == Nrf24Sequencer::Ce::kHigh) chip.set_ce(true);
       if (step.action() == Nrf24Sequencer::Action::kRunDetached) {
@@ -631,6 +636,72 @@ TEST(Nrf24Sequencer, SendsAndReceivesEveryLengthFromEveryAlignmentByteExact) {
       h.expect_idle_listening();
     }
   }
+}
+
+// A chip that stops answering after the start (unplugged, without power, MISO stuck): the answers of a flag
+// clear or an RX flush ask for the same again, which used to alternate for ever at the radio's interrupt
+// priority. The sequencer stops instead: CE low, nothing on air, every later send() refused and counted.
+void expect_stopped(Harness& h, int batches_before) {
+  EXPECT_LE(h.chip.batches - batches_before, 4);
+  EXPECT_FALSE(h.chip.ce());
+  EXPECT_FALSE(h.seq.transmitting());
+  EXPECT_FALSE(h.seq.timeout_due(h.now_ms + 1000));
+  const std::uint32_t dropped = h.counters().dropped;
+  bool wake = true;
+  EXPECT_FALSE(h.seq.send(payload(5, 1), wake));
+  EXPECT_FALSE(wake);
+  EXPECT_EQ(h.counters().dropped, dropped + 1);
+  EXPECT_NE(h.seq.service(true, h.now_ms).action(), Nrf24Sequencer::Action::kRun);
+}
+
+TEST(Nrf24Sequencer, StopsWhenTheChipAnswersAllOnesAfterTheStart) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  ASSERT_TRUE(h.send(payload(4, 1)));
+  h.end_transmission(true);
+  h.expect_idle_listening();
+  h.chip.absent = true;  // STATUS 0xFF: every flag "set", bit 7 (reserved, 0 on a chip) too
+  const int before = h.chip.batches;
+  h.apply(h.seq.service(true, h.now_ms));
+  expect_stopped(h, before);
+}
+
+TEST(Nrf24Sequencer, StopsWhenTheChipAnswersAllZerosAfterTheStart) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  h.chip.miso_low = true;  // STATUS 0x00 and width 0: "a payload of no bytes in pipe 0", flushed
+  const int before = h.chip.batches;
+  h.apply(h.seq.service(true, h.now_ms));
+  expect_stopped(h, before);
+}
+
+TEST(Nrf24Sequencer, StopsWhenTheChipGoesSilentDuringATransmission) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  ASSERT_TRUE(h.send(payload(4, 1)));
+  ASSERT_TRUE(h.send(payload(4, 2)));  // queued behind the one on air
+  h.chip.absent = true;
+  const int before = h.chip.batches;
+  h.apply(h.seq.service(true, h.now_ms));  // "TX_DS": the next payload, back to PRX, then the clears
+  EXPECT_LE(h.chip.batches - before, 8);
+  h.apply(h.seq.service(false, h.now_ms));  // the entry after the batch back to PRX
+  expect_stopped(h, before + 4);
+}
+
+TEST(Nrf24Sequencer, TwoCorruptWidthsApartAreNotAStoppedChip) {
+  Harness h;
+  ASSERT_TRUE(h.start());
+  h.chip.corrupt_next_width = true;
+  h.deliver(payload(8, 1));
+  h.deliver(payload(8, 2));
+  h.chip.corrupt_next_width = true;
+  h.deliver(payload(8, 3));
+  EXPECT_EQ(h.received(), std::vector<Bytes>{payload(8, 2)});
+  h.expect_idle_listening();
+  ASSERT_TRUE(h.send(payload(6, 9)));
+  h.end_transmission(true);
+  EXPECT_EQ(h.chip.on_air.back(), payload(6, 9));
+  h.expect_idle_listening();
 }
 
 }  // namespace

@@ -107,7 +107,7 @@ SpiBatch Nrf24Sequencer::enter_rx_batch() {
 }
 
 void Nrf24Sequencer::started() {
-  running_ = ok_;
+  running_.store(ok_, std::memory_order_relaxed);
   mode_ = ok_ ? Mode::kRx : Mode::kStandby;
 }
 
@@ -256,18 +256,40 @@ Nrf24Sequencer::Step Nrf24Sequencer::read_payload(std::uint8_t width, Ce ce) {
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::flush_rx(Ce ce) {
+  if (answered_by_recovery()) return chip_lost();
   Frames f(misc_out_.data());
   f.command(nrf24::kCmdFlushRx);
   f.write(nrf24::kRegStatus, nrf24::kStatusRxDr);
   f.tail();
-  return run(Flight::kOther, ce, misc_out_.data(), misc_in_.data(), f.size());
+  return run(Flight::kOther, ce, misc_out_.data(), misc_in_.data() + kRecoveryIn, f.size());
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::clear_flags(std::uint8_t flags, Ce ce) {
+  if (answered_by_recovery()) return chip_lost();
   Frames f(misc_out_.data());
   f.write(nrf24::kRegStatus, flags);
   f.tail();
-  return run(Flight::kOther, ce, misc_out_.data(), misc_in_.data(), f.size());
+  return run(Flight::kOther, ce, misc_out_.data(), misc_in_.data() + kRecoveryIn, f.size());
+}
+
+bool Nrf24Sequencer::answered_by_recovery() const {
+  // batch_ is the batch whose answer is being decided (every batch sets it: run(), start_tx, the batch
+  // back to PRX; a service() with the pin high decides without one and never asks for a recovery).
+  return batch_.in == misc_in_.data() + kRecoveryIn;
+}
+
+Nrf24Sequencer::Step Nrf24Sequencer::chip_lost() {
+  // A flag clear or an RX flush asked for by the answer of a flag clear or an RX flush: a chip that takes
+  // commands cannot answer so (the clear leaves no flag of the mode's own set behind, the flush an empty
+  // RX FIFO; a payload received in the microseconds between makes RX_DR with a non-empty FIFO, which is
+  // a read). The answers are not the chip's: MISO stuck high (STATUS 0xFF, bit 7 reads 0 on a chip) or
+  // low (0x00: "pipe 0, width 0"), the chip absent or without power. Without this stop the two batches
+  // alternate for ever at the radio's interrupt priority. Stopped: CE low, the pin left disarmed (kBusy:
+  // nothing runs again), nothing on air (poll() pends no timeout), every later send() refused.
+  mode_ = Mode::kStandby;
+  on_air_.store(false, std::memory_order_relaxed);
+  running_.store(false, std::memory_order_relaxed);
+  return {Action::kBusy, Ce::kLow};
 }
 
 Nrf24Sequencer::Step Nrf24Sequencer::start_tx(std::uint32_t now_ms) {

@@ -142,7 +142,8 @@ class Nrf24Sequencer {
   /// the sequencer is idle at once (the switch to PTX, after which nothing can ask for a service until the
   /// transmission ends, and the switch back to PRX, answered at the next service()); the engine must not
   /// call service() before such a batch is over. kIdle: apply ce; nothing runs until the next service().
-  /// kBusy: a batch is running; its batch_done() will look at everything again.
+  /// kBusy: a batch is running; its batch_done() will look at everything again. Also the answer when the
+  /// chip has stopped answering (chip_lost(): ce is kLow then, and nothing runs again).
   enum class Action : std::uint8_t { kBusy, kRun, kRunDetached, kIdle };
   /// What the board does next; for kRun the batch is batch().
   /// Both fields in one integer, so that GCC returns it in a register (as a struct of two bytes it went
@@ -216,6 +217,9 @@ class Nrf24Sequencer {
   static constexpr std::size_t kRxSuffix = 2 + kTailFrames;  // W STATUS (RX_DR), R_RX_PL_WID
   static constexpr std::size_t kRxFrames = 1 + hal::kRadioMaxPayload + kRxSuffix;
   static constexpr std::size_t kMiscFrames = 48;
+  /// Where in misc_in_ the recovery batches (flag clear, RX flush: 4 and 5 frames) answer, apart from every
+  /// other runtime batch's answer (frames 0..9), so that the next one can tell (chip_lost()).
+  static constexpr std::size_t kRecoveryIn = kMiscFrames - 8;
   /// The batch back to PRX: R OBSERVE_TX, FLUSH_TX, W STATUS, W CONFIG, R_RX_PL_WID.
   static constexpr std::size_t kBackToRxFrames = kTxPrefix + 2 + kTailFrames;
 
@@ -266,12 +270,15 @@ class Nrf24Sequencer {
   Step read_payload(std::uint8_t width, Ce ce);
   Step flush_rx(Ce ce);
   Step clear_flags(std::uint8_t flags, Ce ce);
+  bool answered_by_recovery() const;
+  Step chip_lost();
   Step start_tx(std::uint32_t now_ms);
   Step finish_tx(bool timeout, std::uint32_t now_ms, Ce ce);
 
   Nrf24Config config_;
-  bool ok_ = false;             // start-up only
-  bool running_ = false;        // ditto: started() with the chip configured
+  bool ok_ = false;  // start-up only
+  // started() with the chip configured; cleared by chip_lost() (ISR), read by send()
+  std::atomic<bool> running_{false};
   Mode mode_ = Mode::kStandby;  // ISR
   // The batch in flight (ISR).
   bool busy_ = false;
@@ -353,7 +360,8 @@ inline bool Nrf24Sequencer::send(std::span<const std::uint8_t> payload, bool& wa
   const std::uint32_t on_its_way = tx_pop_pending_.load(std::memory_order_relaxed) ? 1u : 0u;
   std::atomic_signal_fence(std::memory_order_seq_cst);
   const std::uint32_t waiting = tx_.size() - on_its_way;
-  if (!running_ || payload.empty() || payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
+  if (!running_.load(std::memory_order_relaxed) || payload.empty() ||
+      payload.size() > hal::kRadioMaxPayload || waiting >= kTxQueue) {
     detail::add_one(dropped_);
     return false;
   }
