@@ -240,6 +240,9 @@ class Nrf24Sequencer {
   // handler), not the hardware barriers of acquire/release between cores.
   template <typename Slot, std::size_t N>
   struct Queue {
+    // The free-running indices map to slots by % N, which stays in order across their 2^32 wrap only when
+    // N divides 2^32.
+    static_assert(N >= 1 && (N & (N - 1)) == 0, "Queue: N must be a power of two");
     std::array<Slot, N> slots{};
     std::atomic<std::uint32_t> head{0}, tail{0};
     std::uint32_t size() const {
