@@ -150,6 +150,18 @@ struct Driver {
     serve();
     while (uart.shift_out()) serve();
   }
+  /// The line delivers `burst`, the interrupt served after each character, then goes idle (and is served).
+  void receive_burst(const std::vector<std::uint8_t>& burst) {
+    for (const auto b : burst) {
+      uart.receive(b);
+      serve();
+    }
+    idle();
+  }
+  void idle() {
+    uart.line_idle();
+    serve();
+  }
   std::vector<std::uint8_t> take_rx() {
     std::vector<std::uint8_t> out(rx.size());
     out.resize(rx.pop(std::span<std::uint8_t>(out)));
@@ -226,8 +238,7 @@ TEST(K64fUartFifo, ABurstsTailBelowTheWatermarkIsTakenAtTheIdleLine) {
     d.serve();
   }
   EXPECT_EQ(d.rx.size(), 12u) << "the tail waits for the idle line";
-  d.uart.line_idle();
-  d.serve();
+  d.idle();
   EXPECT_EQ(d.take_rx(), frame);
   EXPECT_EQ(d.interrupts, 3);
   EXPECT_EQ(d.uart.underflows, 0);
@@ -240,24 +251,14 @@ TEST(K64fUartFifo, ABurstsTailBelowTheWatermarkIsTakenAtTheIdleLine) {
 TEST(K64fUartFifo, IdleWithAnEmptyFifoIsClearedByTheUnderflowReadAndAFlush) {
   Driver<> d;
   const auto first = bytes(12, 0x20);
-  for (const auto b : first) {
-    d.uart.receive(b);
-    d.serve();
-  }
-  d.uart.line_idle();
-  d.serve();
+  d.receive_burst(first);
   EXPECT_EQ(d.take_rx(), first) << "the underflow's garbage byte must not reach the ring";
   EXPECT_EQ(d.total.rx_underflow_flushes, 1u);
   EXPECT_EQ(d.uart.underflows, 1);
   EXPECT_FALSE(d.uart.misaligned());
   EXPECT_FALSE(d.uart.any_rx_flag());
   const auto second = bytes(3, 0x90);
-  for (const auto b : second) {
-    d.uart.receive(b);
-    d.serve();
-  }
-  d.uart.line_idle();
-  d.serve();
+  d.receive_burst(second);
   EXPECT_EQ(d.take_rx(), second);
   EXPECT_EQ(d.total.rx_underflow_flushes, 1u);
 }
@@ -271,8 +272,7 @@ TEST(K64fUartFifo, AnOverrunIsCountedAndClearedAndTheFifosBytesKept) {
   d.serve();
   EXPECT_EQ(d.take_rx(), bytes(8, 0x30));
   EXPECT_EQ(d.total.overruns, 1u);
-  d.uart.line_idle();
-  d.serve();
+  d.idle();
   EXPECT_FALSE(d.uart.any_rx_flag());
   EXPECT_FALSE(d.uart.misaligned());
 }
@@ -280,12 +280,7 @@ TEST(K64fUartFifo, AnOverrunIsCountedAndClearedAndTheFifosBytesKept) {
 // The main loop not reading: the RX ring (8 bytes here) keeps the oldest, the rest are counted lost.
 TEST(K64fUartFifo, BytesBeyondAFullRxRingAreCountedOneByOne) {
   Driver<8> d;
-  for (const auto b : bytes(13, 0x50)) {
-    d.uart.receive(b);
-    d.serve();
-  }
-  d.uart.line_idle();
-  d.serve();
+  d.receive_burst(bytes(13, 0x50));
   EXPECT_EQ(d.take_rx(), bytes(8, 0x50));
   EXPECT_EQ(d.total.rx_ring_overflows, 5u);
   EXPECT_EQ(d.total.rx_bytes, 13u);
@@ -300,8 +295,7 @@ TEST(K64fUartFifo, AFramingErrorIsCountedAndTheBytesKept) {
     d.uart.receive(burst[i], i == 4);
     d.serve();
   }
-  d.uart.line_idle();
-  d.serve();
+  d.idle();
   EXPECT_EQ(d.take_rx(), burst);
   EXPECT_EQ(d.total.framing_errors, 1u);
   EXPECT_FALSE(d.uart.any_rx_flag());
@@ -318,8 +312,7 @@ TEST(K64fUartFifo, FullDuplexKeepsBothStreams) {
     if (next_in < in.size()) d.uart.receive(in[next_in++]);
     d.serve();
   }
-  d.uart.line_idle();
-  d.serve();
+  d.idle();
   EXPECT_EQ(d.uart.wire, out);
   EXPECT_EQ(d.take_rx(), in);
   EXPECT_EQ(d.uart.tx_overflows, 0);
