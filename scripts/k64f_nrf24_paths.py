@@ -9,8 +9,11 @@ own analyse() (its Cortex-M4 timing table, P = 2, and the bound P = 3) as a synt
 belong to the code as compiled: when the code changes, a walk that runs out of decisions or has some left
 fails loudly, and the strings are to be re-derived from the new disassembly.
 
+The json's per-payload, per-call and per-tick costs are derived from these prices (derived()); --check checks
+them too.
+
 Usage: k64f_nrf24_paths.py --elf build/firmware-cross/images/bridge-k64f.elf [--check scripts/k64f_driver_costs.json]
---check exits 1 when a path's price differs from the json's.
+--check exits 1 when a path's price or a derived cost differs from the json's.
 """
 
 import argparse
@@ -134,14 +137,58 @@ def price_paths(image, paths, expected, tool):
     return prices, status
 
 
-def main():
-    args = arguments(__doc__)
+# poll()'s test of the on-air flag, inlined in each application's main loop (ldr, ldrb, cbz): not a function of
+# its own to walk.
+POLL_INLINE_CYCLES = 4
+
+
+def derived(prices):
+    """The json's cost model from the path prices: per payload sent (A + C) and received (E + F + G), send() and
+    receive() per call and byte as the line through two lengths, and the per-tick calls."""
+    cyc = {name: p["cycles"] for name, p in prices.items()}
+    send_byte = (cyc["send_w29"] - cyc["send_w13"]) / 16
+    receive_byte = (cyc["receive_w28"] - cyc["receive_w12"]) / 16
+    return {
+        "tx_handler_cycles": cyc["A_pin_rx_send_start_tx"] + cyc["C_pin_tx_finish_to_rx"],
+        "rx_handler_cycles": cyc["E_pin_rx_probe"] + cyc["F_dma_probe_done_read"] + cyc["G_dma_read_done_idle"],
+        "send_cycles_fixed": cyc["send_w13"] - 13 * send_byte,
+        "send_cycles_per_byte": send_byte,
+        "receive_cycles_fixed": cyc["receive_w12"] - 12 * receive_byte,
+        "receive_cycles_per_byte": receive_byte,
+        "tick_cycles": cyc["receive_empty"] + POLL_INLINE_CYCLES,
+    }
+
+
+def check_derived(prices, paths, derive, section, checking):
+    """Prints the cost model derived from the prices (when every path walked) and, when `checking`, compares it
+    with the json section's values. Returns 1 when one differs or a path is missing, else 0."""
+    if len(prices) != len(paths):
+        return 1
+    status = 0
+    for key, value in derive(prices).items():
+        line = "%-28s %g" % (key, value)
+        if checking and section.get(key) != value:
+            line += "   json: %s" % section.get(key)
+            status = 1
+        print(line)
+    return status
+
+
+def run(doc, section, paths, derive, tool):
+    """A path pricer's command: prices `paths` in --elf and, with --check JSON, compares them and the costs
+    `derive` makes of them with the json's `section`. Returns the exit status."""
+    args = arguments(doc)
     image = Image(args.elf, args.objdump, args.nm)
-    expected = {}
+    costs = {}
     if args.check:
         with open(args.check) as f:
-            expected = json.load(f)["nrf24"]["paths"]
-    return price_paths(image, PATHS, expected, "k64f_nrf24_paths")[1]
+            costs = json.load(f)[section]
+    prices, status = price_paths(image, paths, costs.get("paths", {}), tool)
+    return status | check_derived(prices, paths, derive, costs, bool(args.check))
+
+
+def main():
+    return run(__doc__, "nrf24", PATHS, derived, "k64f_nrf24_paths")
 
 
 if __name__ == "__main__":

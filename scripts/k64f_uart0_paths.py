@@ -13,12 +13,11 @@ Usage: k64f_uart0_paths.py --elf build/firmware-cross/images/bridge-k64f.elf [--
 --check exits 1 when a path's price or a derived cost differs from the json's.
 """
 
-import json
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from k64f_nrf24_paths import Image, arguments, price_paths  # noqa: E402  (the walker, the pricing, the check)
+from k64f_nrf24_paths import run  # noqa: E402  (the walker, the pricing and the checks)
 
 
 def rx(n):
@@ -62,21 +61,7 @@ def derived(prices):
 
 
 def main():
-    args = arguments(__doc__)
-    image = Image(args.elf, args.objdump, args.nm)
-    uart = {}
-    if args.check:
-        with open(args.check) as f:
-            uart = json.load(f)["uart0"]
-    prices, status = price_paths(image, PATHS, uart.get("paths", {}), "k64f_uart0_paths")
-    if len(prices) == len(PATHS):
-        for key, value in derived(prices).items():
-            line = "%-28s %g" % (key, value)
-            if args.check and uart.get(key) != value:
-                line += "   json: %s" % uart.get(key)
-                status = 1
-            print(line)
-    return status
+    return run(__doc__, "uart0", PATHS, derived, "k64f_uart0_paths")
 
 
 if __name__ == "__main__":
