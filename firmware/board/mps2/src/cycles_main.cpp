@@ -31,6 +31,7 @@
 #include "trackstation/core/plant.hpp"
 #include "trackstation/core/robot_profile.hpp"
 #include "trackstation/firmware/bridge_app.hpp"
+#include "trackstation/firmware/hal/byte_ring.hpp"
 #include "trackstation/firmware/hal/encoders.hpp"
 #include "trackstation/firmware/hal/motor_driver.hpp"
 #include "trackstation/firmware/hal/serial_port.hpp"
@@ -38,7 +39,6 @@
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/upload.hpp"
-#include "uart.hpp"
 
 namespace mps2 = ts::firmware::mps2;
 namespace hal = ts::firmware::hal;
@@ -49,9 +49,9 @@ namespace cycles {
 constexpr std::uint16_t kSampleTimeMs = 10;
 constexpr std::size_t kMaxSamples = 110;  // the longest run (1000 ms) and 10 samples to spare
 
-/// The bridge's serial line: the board UART driver's two rings (uart.hpp's hal::ByteRing, the main loop's
-/// side of Uart0Port: the same bulk push/pop), without the UART and its interrupts under them. The
-/// station writes `to_bridge`, reads `to_station`.
+/// The bridge's serial line: two of the boards' UART driver rings (hal::ByteRing, the main loop's side of
+/// Uart0Port and of the K64F's Uart0Serial: the same bulk push/pop), without the UART and its interrupts
+/// under them. The station writes `to_bridge`, reads `to_station`.
 class MemorySerial final : public hal::SerialPort {
  public:
   std::size_t writable() const override { return to_station_.free(); }
