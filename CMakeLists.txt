@@ -18,14 +18,17 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets PrintSupport)
 find_package(QCustomPlotQt6 REQUIRED)
 find_package(ZLIB REQUIRED)  # the MCAP CRC-32 (logs); Qt links it already
 
+# Lowest layer first; each directory uses only those above it in this list (docs/architecture.md).
 add_subdirectory(core)      # plain C++: no Qt, no clock
-add_subdirectory(link)
+add_subdirectory(link)      # protocol (no Qt, no heap), station core (no Qt, no clock), station's Qt edge
 add_subdirectory(firmware)  # HAL, robot and bridge applications, host backend
 add_subdirectory(formats)   # file formats (Qt Core): trajectory JSON, robot profile, CSV
-add_subdirectory(logs)      # run logs (Qt Core): MCAP writer and reader
-add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot)
-add_subdirectory(app)       # the trackstation executable
-# The Cortex-M4F firmware images (firmware/cross with the ARM toolchain, when installed; issue 6).
+add_subdirectory(logs)      # run logs (Qt Core): MCAP writer and reader, the live run's logger, replay
+add_subdirectory(station)   # the composition root: the simulated robot's transport, connection and run wiring
+add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot), designer, the main window
+add_subdirectory(app)       # the trackstation and trackstation-robot-sim executables
+# The Cortex-M4F firmware images: firmware/cross is its own CMake project (the ARM toolchain), built
+# through ExternalProject when TS_BUILD_FIRMWARE is on and the toolchain is installed.
 include(firmware/cross/superbuild.cmake)
 
 if(TS_BUILD_TESTS)

@@ -11,11 +11,9 @@ target_include_directories(ts_link_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../
 ts_set_warnings(ts_link_bench)
 
 # Logs and reports (issue 4): a one-hour 100 Hz log written, read and reported (docs/performance.md).
-if(TARGET ts_logs)
-  add_executable(ts_report_bench report_bench.cpp)
-  target_link_libraries(ts_report_bench PRIVATE ts::core ts::logs ts_ui Qt6::Widgets)
-  ts_set_warnings(ts_report_bench)
-endif()
+add_executable(ts_report_bench report_bench.cpp)
+target_link_libraries(ts_report_bench PRIVATE ts::core ts::logs ts_ui Qt6::Widgets)
+ts_set_warnings(ts_report_bench)
 
 # GUI (issue 5): the live plots with an hour of 100 Hz telemetry: append per sample, replots.
 add_executable(ts_ui_bench ui_bench.cpp)

@@ -3,6 +3,8 @@ option(TS_BUILD_TESTS "Build the GoogleTest suites (registered with ctest)" ON)
 option(TS_BUILD_BENCHMARKS "Build the Google Benchmark executables (not run by ctest)" ON)
 option(TS_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
+option(TS_BUILD_FIRMWARE "Cross-build the Cortex-M4F firmware images when arm-none-eabi-gcc is installed" ON)
+set(TS_FIRMWARE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type of the firmware cross build")
 
 find_program(TS_CCACHE ccache)
 if(TS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)

@@ -1,4 +1,7 @@
-# link/: the bridge protocol. protocol/ is portable C++ (no Qt, no heap, no exceptions) that the firmware
-# compiles too; the station side (Qt SerialPort, sessions) will sit beside it later.
+# link/: the bridge protocol and the station's side of it.
+#   protocol/      ts_link_protocol: portable C++ (no Qt, no heap, no exceptions) the firmware compiles too
+#   station/core/  ts_station_core:  the station's link logic without I/O (no Qt, no clock, no threads)
+#   station/       ts_link_station:  the Qt edge: Transport, SerialTransport, Session, RunProcedure
 add_subdirectory(protocol)
-add_subdirectory(station)  # the station side: Qt SerialPort transport, session
+add_subdirectory(station/core)
+add_subdirectory(station)

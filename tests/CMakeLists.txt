@@ -2,17 +2,16 @@
 add_subdirectory(support)  # fixtures shared by the test executables (ts::test_support)
 add_subdirectory(core)
 add_subdirectory(link)
+add_subdirectory(station_core)  # ts_station_core: no Qt, fake time
+add_subdirectory(link_station)  # ts_link_station: Session adapter, SerialTransport
 add_subdirectory(firmware)
-add_subdirectory(firmware_cross)  # the cross-built firmware images (issue 6)
-add_subdirectory(station)
+add_subdirectory(firmware_cross)  # the cross-built firmware images (skipped without the ARM toolchain)
 add_subdirectory(formats)
 add_subdirectory(logs)
+add_subdirectory(station)  # ts_station: the simulated robot, the composition root, `trackstation run`
 add_subdirectory(ui)
+add_subdirectory(ui_plots)
+add_subdirectory(ui_designer)
+add_subdirectory(gui)
 add_subdirectory(app)
 add_subdirectory(firmware_emulated)  # the firmware in QEMU (mps2-an386) over a pty; the cycle budget
-# GUI (issue 5): plots, designer, main window; each directory appears with its part.
-foreach(dir ui_plots ui_designer gui)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()

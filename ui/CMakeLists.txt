@@ -1,25 +1,59 @@
-# ts_ui: Qt Widgets code (plots with QCustomPlot), shared by the headless commands and the GUI.
-find_package(Qt6 6.4 REQUIRED COMPONENTS Svg)  # SVG export of the plots (QSvgGenerator)
+# ui/: Qt Widgets.
+#   ts_ui   plots with QCustomPlot, shared by the headless commands and the GUI: the run plots, the
+#           report, the plots of compare and sweep, the live plots with their telemetry buffer, the
+#           replay timeline, and the trajectory designer
+#   ts_gui  the main window and its docks, on the station's composition root (ts_station)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Svg SerialPort)  # SVG export of the plots; port lists
+
+# The Q_OBJECT headers are listed so AUTOMOC sees them.
 add_library(ts_ui STATIC
   src/run_plots.cpp
-  src/report.cpp  # run report (plots, metrics.json, report.html), --fail-if thresholds, the run CSV
+  src/report.cpp                # run report (plots, metrics.json, report.html), --fail-if thresholds, the run CSV
+  src/comparison_plots.cpp      # compare and sweep: overlaid runs, metrics table image, heat map (QCPColorMap)
+  include/trackstation/ui/telemetry_buffer.hpp
+  include/trackstation/ui/live_plots.hpp
+  include/trackstation/ui/replay_timeline.hpp
+  src/telemetry_buffer.cpp      # columns + min/max envelope levels, bounded
+  src/live_plots.cpp            # XY, velocities, errors; cursor, follow, export
+  src/replay_timeline.cpp       # seek slider with events, play/pause, speed, step
+  include/trackstation/ui/trajectory_designer.hpp
+  src/designer/designer_model.cpp       # Design: validation, presets <-> trajectory documents
+  src/designer/designer_preview.cpp     # path, feedforward and wheel plots with violations, list
+  src/designer/trajectory_designer.cpp  # the widget: editors, undo commands, files
 )
 add_library(ts::ui ALIAS ts_ui)
 target_include_directories(ts_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# TelemetrySample (link/protocol: no Qt, no heap) is what the plots draw.
 target_link_libraries(ts_ui
-  PUBLIC ts::core ts::formats Qt6::Widgets
+  PUBLIC ts::core ts::formats ts::link_protocol Qt6::Widgets
   PRIVATE QCustomPlotQt6::QCustomPlotQt6 Qt6::PrintSupport Qt6::Svg)
 # Link against the shared QCustomPlot library (import declarations instead of inline definitions).
 target_compile_definitions(ts_ui PUBLIC QCUSTOMPLOT_USE_LIBRARY)
 target_compile_features(ts_ui PUBLIC cxx_std_20)
+set_target_properties(ts_ui PROPERTIES AUTOMOC ON)
 ts_set_warnings(ts_ui)
 
-# GUI parts (issue 5), each in its own file so they can grow independently:
-#   plots.cmake    live plots, telemetry buffer, replay timeline (into ts_ui)
-#   designer.cmake the trajectory designer (into ts_ui)
-#   window.cmake   the main window and its docks (ts_gui: ts_ui + link station + logs station)
-include(${CMAKE_CURRENT_SOURCE_DIR}/plots.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/designer.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/window.cmake OPTIONAL)
-# Plots of compare and sweep (issue 7).
-include(${CMAKE_CURRENT_SOURCE_DIR}/laws.cmake OPTIONAL)
+# ts_gui: the station controller (a station::Connection and, per run, a station::Run), the
+# connection, robot, link health, gains, run and events panels, and the window that ties them to the
+# live plots, the trajectory designer and log replay.
+add_library(ts_gui STATIC
+  include/trackstation/ui/window/station_controller.hpp
+  src/window/station_controller.cpp
+  include/trackstation/ui/window/panels.hpp
+  src/window/panels.cpp
+  include/trackstation/ui/window/connection_panel.hpp
+  src/window/connection_panel.cpp
+  include/trackstation/ui/window/gains_panel.hpp
+  src/window/gains_panel.cpp
+  include/trackstation/ui/window/run_panel.hpp
+  src/window/run_panel.cpp
+  include/trackstation/ui/window/main_window.hpp
+  src/window/main_window.cpp
+)
+add_library(ts::gui ALIAS ts_gui)
+target_include_directories(ts_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ts_gui
+  PUBLIC ts_ui ts::station ts::link_station ts::logs_station Qt6::Widgets
+  PRIVATE ts::formats ts::logs Qt6::SerialPort)
+set_target_properties(ts_gui PROPERTIES AUTOMOC ON)
+ts_set_warnings(ts_gui)

@@ -8,7 +8,6 @@
 #include <QCommandLineParser>
 #include <QStringList>
 
-#ifdef TS_HAVE_LOGS
 #include <string>
 #include <vector>
 
@@ -16,7 +15,6 @@
 #include "trackstation/core/runner.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/ui/report.hpp"
-#endif
 
 namespace ts::app {
 
@@ -39,13 +37,10 @@ void add_simulate_options(QCommandLineParser& parser);
 void add_check_options(QCommandLineParser& parser);
 void add_run_options(QCommandLineParser& parser);
 
-#ifdef TS_HAVE_GUI
 /// `trackstation gui [--simulated|--port DEVICE] [--trajectory FILE] [--autostart] ...`: the window.
 int run_gui(const QStringList& arguments);
 void add_gui_options(QCommandLineParser& parser);
-#endif
 
-#ifdef TS_HAVE_LOGS
 /// `trackstation report LOG --out DIR [--fail-if METRIC>VALUE]...`: plots, metrics.json, report.html.
 int run_report(const QStringList& arguments);
 /// `trackstation export LOG --csv OUT`: the telemetry with the simulate CSV columns.
@@ -78,6 +73,5 @@ int write_log_report(const LoadedLog& log, const QString& log_path, const QStrin
 /// `trackstation replay LOG [--speed X | --fast] [--from T] [--to T] [--csv OUT] [--report DIR]`.
 int run_replay(const QStringList& arguments);
 void add_replay_options(QCommandLineParser& parser);
-#endif
 
 }  // namespace ts::app

@@ -37,22 +37,18 @@ const Command kCommands[] = {
      &ts::app::add_check_options},
     {"run", "run a trajectory on the robot (serial port or --simulated): upload, start, telemetry",
      &ts::app::run_run, &ts::app::add_run_options},
-#ifdef TS_HAVE_GUI
     {"gui", "the ground-station window (docs/gui.md); also what `trackstation` alone opens on a display",
      &ts::app::run_gui, &ts::app::add_gui_options},
-#endif
     {"compare", "several control laws on the same trajectory, plant and scenarios: plots and a metrics table",
      &ts::app::run_compare, &ts::app::add_compare_options},
     {"sweep", "a grid or random search over a law's gains on all cores: CSV, heat map, best set",
      &ts::app::run_sweep, &ts::app::add_sweep_options},
-#ifdef TS_HAVE_LOGS
     {"report", "a run log replayed into plots (PNG, SVG), metrics.json and report.html; --fail-if gates",
      &ts::app::run_report, &ts::app::add_report_options},
     {"export", "a run log's telemetry as CSV with the simulate columns", &ts::app::run_export,
      &ts::app::add_export_options},
     {"replay", "a run log's link frames through the live decoder, headless (--csv, --report)",
      &ts::app::run_replay, &ts::app::add_replay_options},
-#endif
 };
 
 const Command* find_command(const QString& name) {
@@ -110,14 +106,8 @@ void message_handler(QtMsgType type, const QMessageLogContext& context, const QS
 
 /// The window is wanted: `trackstation gui ...`, or `trackstation` alone with a display.
 bool wants_window(int argc, char** argv) {
-#ifdef TS_HAVE_GUI
   if (argc >= 2) return std::string_view(argv[1]) == "gui";
   return !qEnvironmentVariableIsEmpty("DISPLAY") || !qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY");
-#else
-  (void)argc;
-  (void)argv;
-  return false;
-#endif
 }
 
 }  // namespace

@@ -27,18 +27,14 @@
 #include "trackstation/formats/profile_file.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
 #include "trackstation/link/station/run_procedure.hpp"
-#include "trackstation/link/station/serial_transport.hpp"
 #include "trackstation/link/station/session.hpp"
-#include "trackstation/logs/run_log.hpp"
-#include "trackstation/logs/session_logger.hpp"
-#ifdef TS_HAVE_FW_HOST
-#include "trackstation/link/station/in_process_transport.hpp"
-#endif
+#include "trackstation/station/connection.hpp"
+#include "trackstation/station/run.hpp"
 
 namespace ts::app {
 namespace {
 
-namespace station = link::station;
+namespace lst = link::station;
 
 /// `run` only: the run itself failed (device, handshake, parameters, upload, link, robot, timeout).
 constexpr int kExitRunFailed = 4;
@@ -73,13 +69,7 @@ RunSettings parse_settings(const QStringList& arguments) {
   s.simulated = parser.isSet("simulated");
   if (s.simulated == parser.isSet("port"))
     throw CliError("give exactly one of --port DEVICE and --simulated");
-  if (s.simulated) {
-#ifndef TS_HAVE_FW_HOST
-    throw CliError("--simulated: this build has no in-process robot (the firmware host system)");
-#endif
-  } else {
-    s.port = parse_port(parser);
-  }
+  if (!s.simulated) s.port = parse_port(parser);
   if (parser.isSet("speed")) s.speed = parse_simulated_speed(parser, s.simulated);
   if (!parser.isSet("trajectory")) throw CliError("missing --trajectory FILE");
   s.trajectory_path = parser.value("trajectory");
@@ -130,13 +120,6 @@ RunSettings parse_settings(const QStringList& arguments) {
   return s;
 }
 
-/// The law's wire id and gains (docs/protocol.md, SetParameters), as the GUI sends them.
-link::ParameterValues parameters_of(const RunSettings& s, double ts_s, const core::RobotLimits& limits) {
-  const auto p = station::controller_parameters_of(s.controller.name, resolved(s.controller), ts_s, limits);
-  if (!p) throw CliError("--controller " + s.controller.name + ": the robot firmware does not run this law");
-  return *p;
-}
-
 constexpr const char* kCsvHeader =
     "t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
     "wheel_left_meas,wheel_right_meas,flags";
@@ -179,7 +162,7 @@ std::string ms_text(const std::optional<double>& ms) {
   return ms ? format_human(*ms, 3) + " ms" : std::string("n/a");
 }
 
-std::string link_summary(const station::SessionStats& st) {
+std::string link_summary(const lst::SessionStats& st) {
   std::string text = "Link: received " + std::to_string(st.rx.good_frames) + " frames (" +
                      std::to_string(st.rx.bytes) + " bytes), " + std::to_string(st.rx.crc_errors) +
                      " CRC errors, " + std::to_string(st.rx.cobs_errors + st.rx.oversized + st.rx.too_short) +
@@ -201,31 +184,6 @@ std::string link_summary(const station::SessionStats& st) {
             std::to_string(st.reconnects);
   text += ".";
   return text;
-}
-
-/// The run log's header (the firmware version is added when the robot says Hello).
-logs::LogHeader run_log_header(const RunSettings& s, const core::Trajectory& trajectory,
-                               const core::RobotProfile& profile, const core::Pose& initial,
-                               const QString& transport) {
-  logs::LogHeader h;
-  h.source = "run";
-  h.app_version = TS_VERSION;
-  h.time_base = "wall_clock_since_start";
-  h.transport = transport.toStdString();
-  h.profile_json = formats::profile_to_json(profile);
-  logs::set_law(h, s.controller.name, s.gains, resolved(s.controller));
-  h.trajectory_name = file_stem(s.trajectory_path).toStdString();
-  h.trajectory_file = s.trajectory_path.toStdString();
-  QFile file(s.trajectory_path);
-  if (file.open(QIODevice::ReadOnly)) h.trajectory_text = file.readAll().toStdString();
-  h.sample_time_s = trajectory.sample_time_s;
-  h.trajectory = logs::trajectory_points(trajectory);
-  h.trajectory_hash = logs::trajectory_hash_text(trajectory);
-  if (s.simulated) h.seed = s.seed;
-  h.initial_x_m = initial.x_m;
-  h.initial_y_m = initial.y_m;
-  h.initial_theta_rad = initial.theta_rad;
-  return h;
 }
 
 }  // namespace
@@ -288,51 +246,41 @@ int run_run(const QStringList& arguments) {
       s.initial ? *s.initial : trajectory.robot_initial.value_or(trajectory.samples.front().pose());
   const std::string name = file_stem(s.trajectory_path).toStdString();
 
-  station::RunPlan plan = station::make_run_plan(trajectory, s.gains, profile.limits, initial);
-  plan.parameters = parameters_of(s, ts_s, profile.limits);  // the chosen law's id and gains
-  plan.reconnect_timeout_ms = static_cast<std::uint32_t>(s.reconnect_timeout_s * 1000.0);
-
-  // Wiring.
-  std::unique_ptr<station::Transport> transport;
-  if (s.simulated) {
-#ifdef TS_HAVE_FW_HOST
-    station::InProcessConfig config;
-    config.system.profile = profile;
-    config.system.seed = s.seed;
-    config.system.initial_pose = initial;
-    config.system.robot_id = s.robot_id;
-    config.system.sample_time_ms = ts_ms;
-    config.speed = s.speed;
-    transport = std::make_unique<station::InProcessTransport>(config);
-#endif
-  } else {
-    station::SerialConfig config;
-    config.port = s.port;
-    config.baud = s.baud;
-    transport = std::make_unique<station::SerialTransport>(config);
-  }
-  station::SessionConfig session_config;
-  session_config.robot_id = s.robot_id;
-  session_config.heartbeat_hz = s.heartbeat_hz;
-  station::Session session(*transport, session_config);
-  station::RunProcedure procedure(session, plan);
-  // --log: fed by the session's signals; times are wall clock since here.
-  QElapsedTimer log_clock;
-  log_clock.start();
-  std::unique_ptr<logs::LogWriter> log_writer;
-  std::unique_ptr<logs::SessionLogger> logger;
-  if (!s.log_path.isEmpty()) {
-    try {
-      log_writer = std::make_unique<logs::LogWriter>(
-          s.log_path, [&log_clock] { return static_cast<std::uint64_t>(log_clock.elapsed()); });
-    } catch (const logs::LogError& e) {
-      throw CliError(e.what());
-    }
-    logger = std::make_unique<logs::SessionLogger>(
-        *log_writer, session, procedure,
-        run_log_header(s, trajectory, profile, initial, transport->description().text()), ts_ms,
-        [&log_clock] { return static_cast<std::uint64_t>(log_clock.nsecsElapsed()); });
-  }
+  // Wiring (the composition root): transport and session, run procedure and run log.
+  station::ConnectionSpec spec;
+  spec.kind =
+      s.simulated ? station::ConnectionSpec::Kind::kSimulated : station::ConnectionSpec::Kind::kSerial;
+  spec.port = s.port;
+  spec.baud = s.baud;
+  spec.simulated.profile = profile;
+  spec.simulated.seed = s.seed;
+  spec.simulated.initial_pose = initial;
+  spec.simulated.sample_time_ms = ts_ms;
+  spec.simulated.speed = s.speed;
+  spec.robot_id = s.robot_id;
+  spec.heartbeat_hz = s.heartbeat_hz;
+  QString error;
+  const auto connection = station::Connection::make(spec, &error);
+  if (!connection) throw CliError(error.toStdString());
+  station::RunRequest request;
+  request.trajectory = trajectory;
+  request.name = file_stem(s.trajectory_path);
+  request.source_file = s.trajectory_path;
+  QFile file(s.trajectory_path);
+  if (file.open(QIODevice::ReadOnly)) request.source_text = QString::fromUtf8(file.readAll());
+  request.gains = s.gains;
+  request.controller = s.controller.name;
+  request.controller_parameters = s.controller.parameters;
+  request.profile = profile;
+  request.initial = initial;
+  station::RunOptions options;
+  options.reconnect_timeout_ms = static_cast<std::uint32_t>(s.reconnect_timeout_s * 1000.0);
+  options.log_path = s.log_path;  // --log: fed by the session's signals; times are wall clock since here
+  const auto run = station::Run::make(*connection, request, options, &error);
+  if (!run) throw CliError(error.toStdString());
+  lst::Transport* transport = &connection->transport();
+  lst::Session& session = connection->session();
+  lst::RunProcedure& procedure = run->procedure();
 
   QTextStream out(stdout);
   QElapsedTimer wall;
@@ -345,17 +293,17 @@ int run_run(const QStringList& arguments) {
   };
 
   std::map<std::uint32_t, link::TelemetrySample> received;
-  QObject::connect(&session, &station::Session::telemetry,
+  QObject::connect(&session, &lst::Session::telemetry,
                    [&](const link::TelemetrySample& sample) { received[sample.t_ms] = sample; });
-  QObject::connect(&procedure, &station::RunProcedure::phase_changed,
-                   [&](station::RunPhase, const QString& detail) { say(detail); });
+  QObject::connect(&procedure, &lst::RunProcedure::phase_changed,
+                   [&](lst::RunPhase, const QString& detail) { say(detail); });
   int last_decile = -1;
-  QObject::connect(&procedure, &station::RunProcedure::upload_progress, [&](int acked, int total) {
+  QObject::connect(&procedure, &lst::RunProcedure::upload_progress, [&](int acked, int total) {
     const int decile = total > 0 ? acked * 10 / total : 10;
     if (decile != last_decile && decile % 5 == 0) say(QStringLiteral("upload %1/%2").arg(acked).arg(total));
     last_decile = decile;
   });
-  QObject::connect(&session, &station::Session::event, [&](const QString& text) {
+  QObject::connect(&session, &lst::Session::event, [&](const QString& text) {
     if (text.startsWith(QLatin1String("device back")) || text.startsWith(QLatin1String("robot state")))
       say(text);
   });
@@ -365,7 +313,7 @@ int run_run(const QStringList& arguments) {
   std::optional<bool> ok;
   QString reason;
   QEventLoop loop;
-  QObject::connect(&procedure, &station::RunProcedure::done, [&](bool o, const QString& why) {
+  QObject::connect(&procedure, &lst::RunProcedure::done, [&](bool o, const QString& why) {
     ok = o;
     reason = why;
     loop.quit();
@@ -375,7 +323,7 @@ int run_run(const QStringList& arguments) {
   overall.callOnTimeout([&] {
     procedure.abort(QStringLiteral("timed out after %1 s (phase %2)")
                         .arg(timeout_s)
-                        .arg(QLatin1String(station::to_string(procedure.phase()))));
+                        .arg(QLatin1String(lst::to_string(procedure.phase()))));
   });
   if (!procedure.begin()) {
     QTextStream(stderr) << "trackstation run: " << procedure.failure() << "\n";
@@ -391,13 +339,9 @@ int run_run(const QStringList& arguments) {
     drain.exec();
   }
   session.stop_session();
-  if (logger) {
-    try {
-      logger->finish();
-    } catch (const logs::LogError& e) {
-      QTextStream(stderr) << "trackstation run: " << e.what() << "\n";
-      return kExitRunFailed;
-    }
+  if (!run->close_log(true, &error)) {
+    QTextStream(stderr) << "trackstation run: " << error << "\n";
+    return kExitRunFailed;
   }
 
   // Outputs.

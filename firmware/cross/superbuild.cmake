@@ -10,8 +10,7 @@
 #   TS_FIRMWARE_CROSS_BINARY_DIR the sub-build's directory
 #   TS_FIRMWARE_IMAGE_DIR       where every image <name>.elf and <name>.map is (robot-k64f.elf, ...)
 #   TS_ARM_NM, TS_ARM_OBJDUMP, TS_ARM_SIZE   the toolchain's binutils
-option(TS_BUILD_FIRMWARE "Cross-build the Cortex-M4F firmware images when arm-none-eabi-gcc is installed" ON)
-set(TS_FIRMWARE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type of the firmware cross build")
+# Options (cmake/TsOptions.cmake): TS_BUILD_FIRMWARE, TS_FIRMWARE_BUILD_TYPE.
 
 set(TS_FIRMWARE_CROSS_ENABLED OFF)
 if(NOT TS_BUILD_FIRMWARE)

@@ -1,9 +1,6 @@
 # The main window (ts_gui) driven with QTest on the offscreen platform: a whole run on the simulated
 # robot, the emergency-stop keys, a vanished serial device (a real pty), refused input, the crash-log
 # offer and log replay. Settings and logs go to a temporary directory (QStandardPaths test mode).
-if(NOT TARGET ts_gui)
-  return()
-endif()
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 add_executable(ts_gui_tests
   main.cpp

@@ -6,13 +6,16 @@
 #include <QCoreApplication>
 #include <QThread>
 
-#include "trackstation/link/station/in_process_transport.hpp"
 #include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/link/station/session.hpp"
+#include "trackstation/station/in_process_transport.hpp"
 #include "trackstation/test_support/test_support.hpp"
 
 namespace ts::link::station {
 namespace {
+
+using ts::station::InProcessConfig;
+using ts::station::InProcessTransport;
 
 using test_support::wait_until;
 

@@ -112,7 +112,6 @@ TEST(RunCli, SilentDeviceExits4NoHandshake) {
       << r.err.toStdString();
 }
 
-#ifdef TS_HAVE_FW_HOST
 TEST(RunCli, SimulatedPaperSquareEqualsSimulateToTheWireResolution) {
   QTemporaryDir dir;
   const QString run_csv = dir.filePath("run.csv"), sim_csv = dir.filePath("sim.csv");
@@ -130,7 +129,6 @@ TEST(RunCli, SimulatedPaperSquareEqualsSimulateToTheWireResolution) {
       f.readLine().startsWith("t,x_ref,y_ref,theta_ref,v_ref,omega_ref,x,y,theta,v,omega,e1,e2,e3,"
                               "wheel_left_meas,wheel_right_meas,flags"));
 }
-#endif
 
 TEST(RunCli, ControllerTheFirmwareDoesNotRunIsRefused) {
   Result r =
@@ -146,7 +144,6 @@ TEST(RunCli, ControllerTheFirmwareDoesNotRunIsRefused) {
   EXPECT_TRUE(r.err.contains("--gains: applies to the linear and nonlinear laws")) << r.err.toStdString();
 }
 
-#ifdef TS_HAVE_FW_HOST
 TEST(RunCli, SimulatedRunWithEachFirmwareLawEqualsSimulate) {
   // The controller id travels in SetParameters; the firmware's law (float) equals core's (double)
   // to the wire resolution.
@@ -163,9 +160,7 @@ TEST(RunCli, SimulatedRunWithEachFirmwareLawEqualsSimulate) {
     expect_matches_simulate(run_csv, sim_csv);
   }
 }
-#endif
 
-#ifdef TS_ROBOT_SIM_EXE
 TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
   QTemporaryDir dir;
   const QString link = dir.filePath("robot-link");
@@ -236,6 +231,5 @@ TEST(RunCli, UnplugLongerThanTheFailsafeFailsTruthfully) {
       << r.out.toStdString();
   EXPECT_FALSE(r.out.contains("reconnected; robot state running"));
 }
-#endif
 
 }  // namespace

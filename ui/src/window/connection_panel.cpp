@@ -101,7 +101,6 @@ ConnectionPanel::ConnectionPanel(StationController& controller, QWidget* parent)
       {tr("Simulated robot"), tr("firmware and robot plant in-process"), QString(), QString()});
   sim->setData(0, kRoleSimulated, true);
   set_row_tooltip(sim);
-  if (!StationController::has_simulated_robot()) sim->setDisabled(true);
   ports_->addTopLevelItem(sim);
   ports_->setCurrentItem(sim);
   hide_empty_columns(*ports_);

@@ -1,12 +1,14 @@
 #pragma once
-// StationController: the GUI's one link to a robot, without widgets. It owns, for one connection, the
-// Transport (a serial port, or the simulated robot in-process), the link::station::Session on it, and
-// for each run a link::station::RunProcedure (hold_after_upload: Upload and Start are separate
-// buttons) with its run log (logs::SessionLogger on a logs::LogWriter, a new unique file in the log
-// directory). The panels and the main window talk to it; none of them owns a port.
+// StationController: the GUI's one link to a robot, without widgets. For one connection it holds a
+// station::Connection (the composition root's Transport, a serial port or the simulated robot
+// in-process, and the link::station::Session on it), and for each run a station::Run (the
+// link::station::RunProcedure with hold_after_upload, so Upload and Start are separate buttons, and
+// its run log: a new unique file in the log directory). The panels and the main window talk to it;
+// none of them owns a port.
 //
-//   connect_to(spec) -> Transport + Session::start() (handshake) -> read_gains()
-//   upload(request)  -> RunProcedure::begin(): handshake, parameters (read-back), upload (hash) -> kReady
+//   connect_to(spec) -> station::Connection + Session::start() (handshake) -> read_gains()
+//   upload(request)  -> station::Run + RunProcedure::begin(): handshake, parameters (read-back),
+//                       upload (hash) -> kReady
 //   start()          -> RunProcedure::start() -> kStarting -> kRunning -> kFinished / kFailed
 //   stop(), emergency_stop() -> Session (repeated until the robot confirms)
 //
@@ -22,61 +24,26 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <string>
 
-#include <QElapsedTimer>
 #include <QObject>
 #include <QString>
 
-#include "trackstation/core/controller.hpp"
-#include "trackstation/core/controller_registry.hpp"
-#include "trackstation/core/kinematics.hpp"
-#include "trackstation/core/robot_profile.hpp"
 #include "trackstation/core/trajectory.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/link/station/session.hpp"
 #include "trackstation/link/station/transport.hpp"
-
-namespace ts::logs {
-class LogWriter;
-class SessionLogger;
-}  // namespace ts::logs
+#include "trackstation/station/connection.hpp"
+#include "trackstation/station/run.hpp"
 
 namespace ts::ui::window {
 
-/// What to connect to.
-struct ConnectionSpec {
-  enum class Kind : std::uint8_t { kSimulated, kSerial };
-  Kind kind = Kind::kSimulated;
-  QString port;          ///< kSerial: "/dev/ttyACM0", a pty or its symlink
-  qint32 baud = 115200;  ///< kSerial: 8N1, no flow control
-  bool auto_reconnect = true;
-  /// "simulated robot (in-process)" or "/dev/ttyACM0 at 115200 baud".
-  QString text() const;
-};
-
+/// What to connect to (the simulated robot's options are set apart: set_simulated_options).
+using ConnectionSpec = ::ts::station::ConnectionSpec;
 /// The simulated robot: the firmware on the host HAL with core's wheel-level plant, in-process.
-struct SimulatedRobotOptions {
-  double speed = 1.0;  ///< simulated seconds per wall-clock second (0: as fast as possible)
-  core::RobotProfile profile;
-  std::uint64_t seed = 1;
-  core::Pose initial_pose;  ///< where the simulated robot really stands when connected
-};
-
+using SimulatedRobotOptions = ::ts::station::SimulatedRobot;
 /// One run to upload: the trajectory as the designer built it, its source, the gains and the robot.
-struct RunRequest {
-  core::Trajectory trajectory;
-  QString name;         ///< short name: titles and the log file's stem ("paper_square")
-  QString source_file;  ///< the file it was loaded from or saved to (may be empty)
-  QString source_text;  ///< the trajectory JSON (kept in the log's header)
-  core::GainMode gains = core::FixedGains{};
-  /// The law the robot runs (core's registry name) and its parameters; linear/nonlinear use `gains`.
-  std::string controller = "linear";
-  core::ControllerParameters controller_parameters;
-  core::RobotProfile profile;
-  std::optional<core::Pose> initial;  ///< default: the trajectory's robot_initial, else its first pose
-};
+using RunRequest = ::ts::station::RunRequest;
 
 /// The run's progress as the GUI shows it.
 enum class RunState : std::uint8_t { kNone, kUploading, kReady, kStarting, kRunning, kFinished, kFailed };
@@ -93,18 +60,16 @@ class StationController : public QObject {
   const QString& log_dir() const { return log_dir_; }
   void set_simulated_options(const SimulatedRobotOptions& options) { simulated_ = options; }
   const SimulatedRobotOptions& simulated_options() const { return simulated_; }
-  /// True when this build has the in-process simulated robot.
-  static bool has_simulated_robot();
 
   /// Closes any connection (ending a run as failed), then opens `spec` and starts the handshake.
   /// false with *error when the device cannot be opened.
   bool connect_to(const ConnectionSpec& spec, QString* error);
   void disconnect_from();
-  bool is_connected() const { return session_ != nullptr; }
+  bool is_connected() const { return connection_ != nullptr; }
   const ConnectionSpec& connection() const { return spec_; }
   /// The live session and transport (null when not connected): statistics and state for the panels.
-  const link::station::Session* session() const { return session_.get(); }
-  link::station::Transport* transport() { return transport_.get(); }
+  const link::station::Session* session() const { return connection_ ? &connection_->session() : nullptr; }
+  link::station::Transport* transport() { return connection_ ? &connection_->transport() : nullptr; }
   /// True while the device is gone and auto-reconnect is waiting for it.
   bool device_missing() const { return device_missing_; }
 
@@ -162,13 +127,8 @@ class StationController : public QObject {
   QString log_dir_;
   SimulatedRobotOptions simulated_;
   ConnectionSpec spec_;
-  // Destruction order: logger, procedure, session, transport.
-  std::unique_ptr<link::station::Transport> transport_;
-  std::unique_ptr<link::station::Session> session_;
-  std::unique_ptr<link::station::RunProcedure> procedure_;
-  std::unique_ptr<logs::LogWriter> log_writer_;
-  std::unique_ptr<logs::SessionLogger> logger_;
-  QElapsedTimer log_clock_;
+  std::unique_ptr<::ts::station::Connection> connection_;
+  std::unique_ptr<::ts::station::Run> run_;  // destroyed before the connection
   QString last_log_path_;
   bool device_missing_ = false;
   bool run_was_started_ = false;

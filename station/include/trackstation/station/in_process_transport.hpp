@@ -12,7 +12,7 @@
 // Fault knobs for tests: unplug() makes the transport report the device gone (the simulated robot
 // keeps running, the bridge's output is discarded), replug() brings it back (reopened()).
 //
-// Thread: the Qt main thread (see transport.hpp).
+// Thread: the Qt main thread (see link/station's transport.hpp).
 
 #include <memory>
 
@@ -22,7 +22,7 @@
 #include "trackstation/firmware/host_system.hpp"
 #include "trackstation/link/station/transport.hpp"
 
-namespace ts::link::station {
+namespace ts::station {
 
 struct InProcessConfig {
   firmware::host::HostSystemConfig system;
@@ -33,7 +33,7 @@ struct InProcessConfig {
   bool use_timer = true;         ///< false: nothing moves unless the owner calls step() (tests)
 };
 
-class InProcessTransport final : public Transport {
+class InProcessTransport final : public link::station::Transport {
   Q_OBJECT
  public:
   explicit InProcessTransport(InProcessConfig config, QObject* parent = nullptr);
@@ -43,7 +43,7 @@ class InProcessTransport final : public Transport {
   void close() override;
   bool is_open() const override { return open_; }
   bool write(const QByteArray& bytes) override;
-  TransportDescription description() const override;
+  link::station::TransportDescription description() const override;
   QString error_string() const override { return error_; }
   std::uint64_t now_ms() const override;
 
@@ -68,4 +68,4 @@ class InProcessTransport final : public Transport {
   double budget_ms_ = 0;
 };
 
-}  // namespace ts::link::station
+}  // namespace ts::station

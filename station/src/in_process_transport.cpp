@@ -1,12 +1,12 @@
-#include "trackstation/link/station/in_process_transport.hpp"
+#include "trackstation/station/in_process_transport.hpp"
 
 #include <algorithm>
 #include <array>
 
-namespace ts::link::station {
+namespace ts::station {
 
 InProcessTransport::InProcessTransport(InProcessConfig config, QObject* parent)
-    : Transport(parent), config_(std::move(config)) {
+    : link::station::Transport(parent), config_(std::move(config)) {
   if (config_.step_ms == 0) config_.step_ms = 1;
   timer_.setInterval(config_.speed > 0 ? config_.timer_interval_ms : 0);
   timer_.callOnTimeout(this, &InProcessTransport::on_timer);
@@ -40,8 +40,8 @@ bool InProcessTransport::write(const QByteArray& bytes) {
   return true;
 }
 
-TransportDescription InProcessTransport::description() const {
-  TransportDescription d;
+link::station::TransportDescription InProcessTransport::description() const {
+  link::station::TransportDescription d;
   d.kind = QStringLiteral("in-process");
   d.port = config_.speed > 0 ? QStringLiteral("simulated robot (x%1)").arg(config_.speed)
                              : QStringLiteral("simulated robot (as fast as possible)");
@@ -99,4 +99,4 @@ void InProcessTransport::replug() {
   emit reopened();
 }
 
-}  // namespace ts::link::station
+}  // namespace ts::station

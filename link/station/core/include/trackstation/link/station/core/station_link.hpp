@@ -1,0 +1,156 @@
+#pragma once
+// StationLink: the station's side of the link with one robot behind a bridge, without I/O. It is fed
+// the bytes that came from the transport and the time, and gives back the frames to write and typed
+// events (events.hpp); it reads no clock, starts no thread and knows no Qt (the sans-I/O style of
+// link::UploadSender, Python's h11 or Rust's quinn-proto). link::station::Session is its Qt adapter.
+//
+//   feed(bytes, now) ---> Deframer ---> dispatch by source and type ---> events (sink), frames
+//   (poll_transmit) tick(now)        ---> Handshake (Hello retries, timeout), HeartbeatSchedule,
+//   RetriedRequests,
+//                         StationUpload, link-lost detection, LinkStatistics' rate window
+//   commands(now)    ---> frames: SetParameters, GetParameters, upload, StartRun, Stop, EmergencyStop
+//
+// The parts, each a small class: Handshake (with restart detection), HeartbeatSchedule,
+// RetriedRequest, StationUpload, TelemetryPairing, RobotView (state, coming to rest), LinkStatistics.
+// Behaviour in docs/station.md.
+//
+// Events go to the sink given at construction, synchronously and in order, while the call that
+// caused them runs, so a sink that answers with a command (the run procedure sets the parameters on
+// the handshake) does so with the state as of that event. A sink may call any command; a feed() from
+// inside the sink is queued and processed when the outer feed() gets to it.
+//
+// Frames: every frame the link sends waits in order for poll_transmit(), whole. A frame sent while
+// the transport is not open (after transport_lost(), before start()) is dropped, its sequence number
+// spent (the peer sees the gap as loss).
+//
+// Time: every call takes now_ms, the transport's clock (the simulator's for a simulated robot); it
+// never goes back. Thread: one thread at a time.
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "trackstation/link/frame.hpp"
+#include "trackstation/link/messages.hpp"
+#include "trackstation/link/station/core/events.hpp"
+#include "trackstation/link/station/core/handshake.hpp"
+#include "trackstation/link/station/core/heartbeats.hpp"
+#include "trackstation/link/station/core/link_statistics.hpp"
+#include "trackstation/link/station/core/link_types.hpp"
+#include "trackstation/link/station/core/retried_request.hpp"
+#include "trackstation/link/station/core/robot_view.hpp"
+#include "trackstation/link/station/core/station_upload.hpp"
+#include "trackstation/link/station/core/telemetry_pairing.hpp"
+#include "trackstation/link/upload.hpp"
+
+namespace ts::link::station {
+
+class StationLink {
+ public:
+  using Sink = std::function<void(const LinkEvent&)>;
+  StationLink(StationLinkConfig config, Sink sink);
+
+  // The transport.
+  /// The transport is open: the handshake starts (Hello now). `transport` names it for humans
+  /// ("serial /dev/ttyACM0"), in the handshake failure.
+  void start(std::uint64_t now_ms, std::string transport);
+  /// Stopped by the owner (the transport closed): heartbeats and retries end.
+  void stop();
+  /// The transport failed (the device went away): link lost, nothing sent until transport_back().
+  void transport_lost(const std::string& reason);
+  /// The same device is back: Hello again; the robot's state is reported once known.
+  void transport_back(std::uint64_t now_ms, std::string transport);
+  /// Bytes from the transport, in order, in any chunks.
+  void feed(std::span<const std::uint8_t> bytes, std::uint64_t now_ms);
+  /// Timers: Hello retries, the handshake timeout, heartbeats, link-lost detection, request retries
+  /// and timeouts, the upload's retransmissions, the reconnect report's wait, rates.
+  void tick(std::uint64_t now_ms);
+
+  // Commands.
+  /// SetParameters, repeated until Parameters arrives; ParametersReadBack or ParametersFailed follows.
+  void set_parameters(const ParameterValues& values, std::uint64_t now_ms);
+  /// GetParameters; ParametersReadBack (equal, nothing to compare) follows.
+  void request_parameters(std::uint64_t now_ms);
+  /// Starts an upload (replaces one in progress); UploadFinished follows. false if `samples` is
+  /// empty, too long or sample_time_ms is 0.
+  bool upload(std::vector<TrajectorySampleWire> samples, std::uint16_t sample_time_ms, std::uint64_t now_ms);
+  /// StartRun with the uploaded trajectory's hash and the initial pose, repeated until the robot
+  /// shows it runs; RunStarted or StartFailed follows.
+  void start_run(std::uint32_t trajectory_hash, float x_m, float y_m, float theta_rad, std::uint64_t now_ms);
+  /// Stop, EmergencyStop: repeated until the robot's Status confirms.
+  void stop_run(std::uint64_t now_ms);
+  void emergency_stop(std::uint64_t now_ms);
+
+  /// The next frame to write (COBS-encoded, delimiter included), oldest first.
+  std::optional<std::vector<std::uint8_t>> poll_transmit();
+
+  // State.
+  LinkState link_state() const { return link_state_; }
+  const SessionStats& stats() const { return statistics_.stats(); }
+  std::optional<Status> robot_status() const { return robot_.status(); }
+  std::optional<RobotState> robot_state() const { return robot_.state(); }
+  StateSource robot_state_source() const { return robot_.source(); }
+  std::uint8_t last_telemetry_flags() const { return robot_.last_flags(); }
+  bool robot_stopping(std::uint64_t now_ms) const { return robot_.stopping(now_ms); }
+  const StationLinkConfig& config() const { return config_; }
+  const UploadSender* uploader() const { return upload_.sender(); }
+
+ private:
+  void report(LinkEvent e) { sink_(e); }
+  template <typename Msg>
+  void send(const Msg& msg, std::uint8_t destination, std::uint64_t now_ms);
+  void send_payload(MessageType type, std::span<const std::uint8_t> payload, std::uint8_t destination,
+                    std::uint64_t now_ms);
+  void send_request(RetriedRequest& request, std::uint64_t now_ms);
+  void begin_handshake(std::uint64_t now_ms);
+  void send_hello(std::uint64_t now_ms);
+  void send_heartbeat(std::uint64_t now_ms);
+  void on_frame(const FrameView& frame, std::uint64_t now_ms);
+  void on_bridge_frame(const FrameView& frame, NodeStats& node, std::uint64_t now_ms);
+  void on_robot_frame(const FrameView& frame, std::uint64_t now_ms);
+  void on_robot_hello(const FrameView& frame, const Hello& hello, std::uint64_t now_ms);
+  void on_status(const Status& status);
+  void on_telemetry_half(std::uint32_t t_ms, const TelemetryPose* pose, const TelemetryControl* control,
+                         std::uint64_t now_ms);
+  void set_link_state(LinkState state, std::string reason);
+  void set_robot_state(RobotState state, StateSource source);
+  void link_back(std::uint64_t now_ms, const char* how);
+  void maybe_report_recovery(bool timed_out);
+  void pump_upload(std::uint64_t now_ms);
+  std::string version_mismatch() const;
+
+  StationLinkConfig config_;
+  Sink sink_;
+  std::uint8_t robot_address_;
+  std::string transport_;
+  Deframer deframer_;
+  Handshake handshake_;
+  HeartbeatSchedule heartbeats_;
+  LinkStatistics statistics_;
+  RobotView robot_;
+  TelemetryPairing telemetry_;
+  StationUpload upload_;
+  std::deque<std::vector<std::uint8_t>> transmit_;
+
+  bool started_ = false;
+  bool open_ = false;
+  LinkState link_state_ = LinkState::kClosed;
+  std::uint8_t tx_sequence_ = 0;
+  std::uint8_t last_rx_robot_sequence_ = 0;
+  std::uint64_t bad_version_told_ = 0;  // frames of another protocol version when that was first told
+  bool feeding_ = false;                // inside deframer_.feed (re-entrant bytes are queued)
+  std::vector<std::uint8_t> rx_backlog_;
+
+  // Link back (a Hello after a reopen, or frames again after silence): waiting for the robot's state.
+  std::optional<std::uint64_t> recovered_ms_;
+  const char* recovered_how_ = "";  // "reconnected" or "link restored"
+
+  std::optional<ParameterValues> sent_parameters_;
+  std::optional<RetriedRequest> parameter_request_, start_request_, stop_request_, estop_request_;
+};
+
+}  // namespace ts::link::station

@@ -1,0 +1,12 @@
+# The station's Qt edge (ts_link_station): the Session adapter against a scripted fake transport (the
+# test owns the clock and ticks), and the SerialTransport against a real pseudo-terminal.
+# QCoreApplication in a custom main.
+add_executable(ts_link_station_tests
+  main.cpp
+  session_test.cpp
+  serial_transport_test.cpp
+)
+target_link_libraries(ts_link_station_tests PRIVATE ts::link_station ts::test_support GTest::gtest)
+set_target_properties(ts_link_station_tests PROPERTIES AUTOMOC ON)
+ts_set_warnings(ts_link_station_tests)
+gtest_discover_tests(ts_link_station_tests DISCOVERY_TIMEOUT 60)
