@@ -1,5 +1,6 @@
 # Every module's tests beside its target; each test executable links the library it tests.
 add_subdirectory(support)  # fixtures shared by the test executables (ts::test_support)
+add_subdirectory(layers)   # the include direction of docs/architecture.md
 add_subdirectory(core)
 add_subdirectory(link)
 add_subdirectory(station_core)  # ts_station_core: no Qt, fake time
