@@ -1,21 +1,38 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages TrackStation needs, only those that are missing.
-# Runs apt-get as root, or through sudo when not root.
+# Runs apt-get as root, or through sudo when not root. Installs use --no-install-recommends, so every
+# package a script, build or test uses is named here or pulled in through Depends/Pre-Depends of one
+# that is; scripts/check-packages.py (run by scripts/test.sh) checks that against what the builds and
+# tests actually used.
+#   bash scripts/install-deps.sh          install what is missing
+#   bash scripts/install-deps.sh --list   print the package names, one a line (installs nothing)
 set -euo pipefail
 
 PACKAGES=(
-  cmake ninja-build g++ ccache pkg-config clang-format clang libclang-rt-14-dev
+  # the host build
+  cmake ninja-build g++ ccache pkg-config git
   qt6-base-dev qt6-serialport-dev qt6-svg-dev libqcustomplot-dev
   libeigen3-dev libmuparser-dev zlib1g-dev
   googletest libgtest-dev libbenchmark-dev
   fonts-dejavu-core
-  # the Cortex-M4 firmware cross build (firmware/cross, issue 6)
-  gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
+  # formatting check and the sanitizer/fuzzer build (clang's libFuzzer and its runtime)
+  clang-format clang libclang-rt-14-dev
+  # the Cortex-M4 firmware cross build (firmware/cross), with its C++ standard library
+  gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi libstdc++-arm-none-eabi-newlib
   # the emulated board (tests/firmware_emulated, scripts/cycle-budget.sh): QEMU's mps2-an386
   qemu-system-arm
+  # the scripts in scripts/ (cycle budget, driver path pricing, the package check)
+  python3
+  # installing like a desktop application (packaging/): AppStream check, man pages, the .deb
+  appstream help2man dpkg-dev file
   # the external MCAP check (tests/logs): node + npm; npm only when node does not bundle it (NodeSource's does)
   nodejs $(command -v npm >/dev/null 2>&1 || echo npm)
 )
+
+if [[ "${1:-}" == "--list" ]]; then
+  printf '%s\n' "${PACKAGES[@]}"
+  exit 0
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -9,6 +9,7 @@ add_subdirectory(formats)
 add_subdirectory(logs)
 add_subdirectory(ui)
 add_subdirectory(app)
+add_subdirectory(packages)  # the Debian package check (scripts/check-packages.py)
 add_subdirectory(firmware_emulated)  # the firmware in QEMU (mps2-an386) over a pty; the cycle budget
 # GUI (issue 5): plots, designer, main window; each directory appears with its part.
 foreach(dir ui_plots ui_designer gui)

@@ -1,7 +1,7 @@
 # Included by the top-level CMakeLists.txt: builds the firmware images (firmware/cross, its own CMake
-# project) with the ARM cross toolchain through ExternalProject, whenever arm-none-eabi-gcc/g++ are
-# installed (scripts/install-deps.sh installs them). The sub-build runs on every build of the top level
-# (its own Ninja makes it a no-op when nothing changed) and always in RelWithDebInfo (the images one
+# project) with the ARM cross toolchain through ExternalProject unless TS_BUILD_FIRMWARE is OFF; a missing
+# toolchain is a configure error (scripts/install-deps.sh installs it), never a silent skip. The sub-build
+# runs on every build of the top level (its own Ninja makes it a no-op when nothing changed) and always in RelWithDebInfo (the images one
 # would flash), whatever the host build type or sanitizers.
 #
 # Exported to the top level (for tests/firmware_cross and the emulator tests):
@@ -10,7 +10,7 @@
 #   TS_FIRMWARE_CROSS_BINARY_DIR the sub-build's directory
 #   TS_FIRMWARE_IMAGE_DIR       where every image <name>.elf and <name>.map is (robot-k64f.elf, ...)
 #   TS_ARM_NM, TS_ARM_OBJDUMP, TS_ARM_SIZE   the toolchain's binutils
-option(TS_BUILD_FIRMWARE "Cross-build the Cortex-M4F firmware images when arm-none-eabi-gcc is installed" ON)
+option(TS_BUILD_FIRMWARE "Cross-build the Cortex-M4F firmware images (needs the arm-none-eabi toolchain)" ON)
 set(TS_FIRMWARE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type of the firmware cross build")
 
 set(TS_FIRMWARE_CROSS_ENABLED OFF)
@@ -25,9 +25,20 @@ find_program(TS_ARM_NM arm-none-eabi-nm)
 find_program(TS_ARM_OBJDUMP arm-none-eabi-objdump)
 find_program(TS_ARM_SIZE arm-none-eabi-size)
 if(NOT TS_ARM_GCC OR NOT TS_ARM_GXX OR NOT TS_ARM_NM OR NOT TS_ARM_OBJDUMP OR NOT TS_ARM_SIZE)
-  message(STATUS "Firmware cross build: skipped, arm-none-eabi-gcc/g++/binutils not found "
-                 "(install gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi: scripts/install-deps.sh)")
-  return()
+  message(FATAL_ERROR "Firmware cross build: arm-none-eabi-gcc/g++/binutils not found. Install them "
+                      "(scripts/install-deps.sh), or configure with -DTS_BUILD_FIRMWARE=OFF to build without the "
+                      "firmware images and their tests")
+endif()
+
+# The toolchain's C++ standard library is a package of its own (libstdc++-arm-none-eabi-newlib): without
+# it the firmware fails to compile far from the cause (no <array>), so say so here.
+file(WRITE "${CMAKE_BINARY_DIR}/CMakeFiles/ts-arm-cxx-probe.cpp" "#include <array>\n#include <cstddef>\n")
+execute_process(COMMAND "${TS_ARM_GXX}" -std=c++20 -fsyntax-only "${CMAKE_BINARY_DIR}/CMakeFiles/ts-arm-cxx-probe.cpp"
+                RESULT_VARIABLE _ts_arm_cxx_rc OUTPUT_QUIET ERROR_VARIABLE _ts_arm_cxx_err)
+if(NOT _ts_arm_cxx_rc EQUAL 0)
+  message(FATAL_ERROR "Firmware cross build: ${TS_ARM_GXX} has no C++ standard library (<array> not found). "
+                      "Install libstdc++-arm-none-eabi-newlib (scripts/install-deps.sh), or configure with "
+                      "-DTS_BUILD_FIRMWARE=OFF.\n${_ts_arm_cxx_err}")
 endif()
 
 include(ExternalProject)

@@ -63,18 +63,16 @@ ts_firmware_image_test(bridge-k64f FLASH_BYTES ${TS_K64F_FLASH_BYTES} RAM_BYTES 
 # The nRF24 driver's hand-walked paths, priced again from the bridge image and compared with
 # scripts/k64f_driver_costs.json (the cycle budget's K64F estimate): fails when the driver's code no longer
 # takes the walked branches or its prices moved, so the json is re-derived with the code.
-find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
-  add_test(NAME firmware_cross.nrf24_path_prices
-           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_nrf24_paths.py
-                   --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
-                   --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
-  # The same for the UART0 driver's interrupt paths (scripts/k64f_uart0_paths.py).
-  add_test(NAME firmware_cross.uart0_path_prices
-           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_uart0_paths.py
-                   --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
-                   --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
-endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME firmware_cross.nrf24_path_prices
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_nrf24_paths.py
+                 --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
+                 --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
+# The same for the UART0 driver's interrupt paths (scripts/k64f_uart0_paths.py).
+add_test(NAME firmware_cross.uart0_path_prices
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/k64f_uart0_paths.py
+                 --elf ${TS_FIRMWARE_IMAGE_DIR}/bridge-k64f.elf --objdump ${TS_ARM_OBJDUMP} --nm ${TS_ARM_NM}
+                 --check ${PROJECT_SOURCE_DIR}/scripts/k64f_driver_costs.json)
 
 add_test(NAME firmware_cross.no_heap_link_rule
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${TS_FIRMWARE_CROSS_BINARY_DIR} -DTARGET=heap-probe-k64f

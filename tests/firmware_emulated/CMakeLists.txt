@@ -4,7 +4,7 @@
 # the cycle budget (scripts/cycle-budget.sh: instruction counts on the emulator, Cortex-M4 timings).
 # The tests skip, saying why, when qemu-system-arm or the image is missing (scripts/install-deps.sh
 # installs both toolchain and emulator, so CI runs them).
-find_program(TS_QEMU_SYSTEM_ARM qemu-system-arm)
+find_program(TS_QEMU_SYSTEM_ARM qemu-system-arm REQUIRED)
 if(TS_FIRMWARE_CROSS_ENABLED)
   set(TS_MPS2_ELF "${TS_FIRMWARE_IMAGE_DIR}/trackstation-mps2.elf")
   set(TS_MPS2_CYCLES_ELF "${TS_FIRMWARE_IMAGE_DIR}/trackstation-mps2-cycles.elf")

@@ -22,17 +22,13 @@ ts_set_warnings(ts_logs_cli_tests)
 gtest_discover_tests(ts_logs_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
 # MCAP validity checked by a reader that is not ours: @mcap/core from npm (node v20).
-find_program(TS_NODE node)
-find_program(TS_NPM npm)
-if(TS_NODE AND TS_NPM)
-  add_test(NAME logs_mcap_validity
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_validate.sh $<TARGET_FILE:trackstation>
-            ${PROJECT_SOURCE_DIR}/resources ${CMAKE_CURRENT_BINARY_DIR}/mcap-validate)
-  set_tests_properties(logs_mcap_validity PROPERTIES
-    SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
-else()
-  message(WARNING "node/npm not found: the external MCAP validation test (logs_mcap_validity) is not registered")
-endif()
+find_program(TS_NODE node REQUIRED)
+find_program(TS_NPM npm REQUIRED)
+add_test(NAME logs_mcap_validity
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap_validate.sh $<TARGET_FILE:trackstation>
+          ${PROJECT_SOURCE_DIR}/resources ${CMAKE_CURRENT_BINARY_DIR}/mcap-validate)
+set_tests_properties(logs_mcap_validity PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
 # Replay (item 6): ReplayTransport/ReplayPlayer over logs written by the real executable, and the
 # replay command.
