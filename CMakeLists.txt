@@ -28,7 +28,7 @@ add_subdirectory(station)   # the composition root: the simulated robot's transp
 add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot), designer, the main window
 add_subdirectory(app)       # the trackstation and trackstation-robot-sim executables
 # The Cortex-M4F firmware images: firmware/cross is its own CMake project (the ARM toolchain), built
-# through ExternalProject when TS_BUILD_FIRMWARE is on and the toolchain is installed.
+# through ExternalProject unless TS_BUILD_FIRMWARE is off.
 include(firmware/cross/superbuild.cmake)
 
 if(TS_BUILD_TESTS)

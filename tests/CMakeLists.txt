@@ -6,7 +6,7 @@ add_subdirectory(link)
 add_subdirectory(station_core)  # ts_station_core: no Qt, fake time
 add_subdirectory(link_station)  # ts_link_station: Session adapter, SerialTransport
 add_subdirectory(firmware)
-add_subdirectory(firmware_cross)  # the cross-built firmware images (skipped without the ARM toolchain)
+add_subdirectory(firmware_cross)  # the cross-built firmware images (none with TS_BUILD_FIRMWARE=OFF)
 add_subdirectory(formats)
 add_subdirectory(logs)
 add_subdirectory(station)  # ts_station: the simulated robot, the composition root, `trackstation run`
@@ -15,4 +15,5 @@ add_subdirectory(ui_plots)
 add_subdirectory(ui_designer)
 add_subdirectory(gui)
 add_subdirectory(app)
+add_subdirectory(packages)  # the Debian package check (scripts/check-packages.py)
 add_subdirectory(firmware_emulated)  # the firmware in QEMU (mps2-an386) over a pty; the cycle budget
