@@ -523,6 +523,30 @@ TEST_F(SessionTest, StartRunIsConfirmedByStatusOrRefused) {
   EXPECT_EQ(count_of<StartRun>(transport.take_sent()), 0u);
 }
 
+TEST_F(SessionTest, AStopSentFromASlotIsConfirmedByTheStatusThatSignalledIt) {
+  // The run procedure stops the robot from inside status_received (the robot aborted while starting):
+  // the Stop is sent at once and the very Status being handled confirms it, so it is not repeated.
+  handshake();
+  session.start_run(0x1234, 0.f, 0.f, 0.f);
+  transport.take_sent();
+  QStringList order;
+  QObject::connect(&session, &Session::status_received, [&](const Status& st) {
+    order << QStringLiteral("status");
+    if (st.state == RobotState::kAborted) session.stop_run();
+  });
+  QObject::connect(&session, &Session::start_failed,
+                   [&](const QString&) { order << QStringLiteral("start failed"); });
+  Status aborted;
+  aborted.state = RobotState::kAborted;
+  transport.feed(frame_of(aborted, kRobot, robot_seq++));
+  EXPECT_EQ(count_of<Stop>(transport.take_sent()), 1u);
+  // The Stop cleared the pending StartRun before the Status was looked at for it: no start failure.
+  EXPECT_EQ(order, QStringList{QStringLiteral("status")}) << order.join(", ").toStdString();
+  run_for(1000);
+  EXPECT_EQ(count_of<Stop>(transport.take_sent()), 0u);
+  EXPECT_EQ(count_of<StartRun>(transport.take_sent()), 0u);
+}
+
 TEST_F(SessionTest, UploadAgainstARobotEndCompletesWithTheSameHash) {
   handshake();
   std::vector<TrajectorySampleWire> samples(100);
