@@ -1,7 +1,7 @@
 #pragma once
 // The station's byte pipe to a bridge: a serial port (SerialTransport), the in-process simulated
-// robot (InProcessTransport) or a log replay all implement Transport, so the Session above cannot
-// tell them apart (simulation is a seam, not a mode).
+// robot (station::InProcessTransport, in station/) or a log replay (logs/) all implement Transport,
+// so the Session above cannot tell them apart (simulation is a seam, not a mode).
 //
 // Thread: the Qt main thread. Every member is called there and every signal is emitted there
 // (direct connections are fine). A Transport never blocks: write() queues, bytes_received()
