@@ -482,6 +482,73 @@ TEST(RobotApp, StopAbortsAndEveryTransitionIsReported) {
   for (const auto& s : station.statuses) EXPECT_EQ(s.msg.faults, 0) << static_cast<int>(s.msg.state);
 }
 
+// Defect A: an UploadBegin repeated after verification (its UploadResult lost) unloaded the robot.
+TEST(RobotApp, ARepeatedUploadBeginAfterVerificationKeepsTheTrajectoryLoaded) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  ASSERT_TRUE(station.upload(samples, 100, 9));
+  station.run_ms(50);
+  ASSERT_EQ(station.last_state(), link::RobotState::kLoaded);
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  const std::size_t results = station.upload_results.size();
+  const std::size_t statuses = station.statuses.size();
+  station.send(link::UploadBegin{9, static_cast<std::uint16_t>(samples.size()), 100, hash});
+  station.run_ms(100);
+  // Answered as before (the same UploadResult ok), no transition.
+  ASSERT_EQ(station.upload_results.size(), results + 1);
+  EXPECT_EQ(station.upload_results.back().msg.outcome, link::UploadOutcome::kOk);
+  EXPECT_EQ(station.upload_results.back().msg.hash, hash);
+  EXPECT_EQ(station.statuses.size(), statuses);
+  EXPECT_EQ(system.robot_state(), link::RobotState::kLoaded);
+  // And the verified hash starts the run.
+  station.send(start_for(hash));
+  EXPECT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kRunning; }, 200));
+  EXPECT_EQ(station.statuses.back().msg.faults, 0);
+}
+
+// Defect B: GetParameters, Stop and EmergencyStop were handled without decoding, so a payload of the
+// wrong length was answered. Every message's payload is now decoded, and a wrong length is dropped and
+// counted.
+TEST(RobotApp, APayloadOfTheWrongLengthIsDroppedAndCountedForEveryMessage) {
+  host::HostSystem system(config());
+  Station station(system);
+  station.run_ms(50);
+  const std::array<std::uint8_t, 32> zeros{};
+  struct Case {
+    link::MessageType type;
+    std::size_t size;
+  };
+  const Case cases[] = {
+      {link::MessageType::kGetParameters, 1},  {link::MessageType::kGetParameters, 5},
+      {link::MessageType::kStop, 1},           {link::MessageType::kEmergencyStop, 1},
+      {link::MessageType::kHello, 8},          {link::MessageType::kHeartbeat, 6},
+      {link::MessageType::kSetParameters, 19}, {link::MessageType::kSetParameters, 21},
+      {link::MessageType::kStart, 15},         {link::MessageType::kUploadBegin, 3},
+      {link::MessageType::kUploadChunk, 10},
+  };
+  std::uint64_t malformed = system.counters().robot_frames_malformed;
+  for (const Case& c : cases) {
+    const std::size_t hellos = station.hellos.size(), params = station.parameters.size(),
+                      statuses = station.statuses.size(), results = station.upload_results.size();
+    station.send_raw(c.type, std::span<const std::uint8_t>(zeros).first(c.size));
+    station.run_ms(50);
+    const auto what = ::testing::Message() << "type 0x" << std::hex << static_cast<int>(c.type) << std::dec
+                                           << ", " << c.size << " bytes";
+    EXPECT_EQ(station.hellos.size(), hellos) << what;
+    EXPECT_EQ(station.parameters.size(), params) << what;
+    EXPECT_EQ(station.statuses.size(), statuses) << what;
+    EXPECT_EQ(station.upload_results.size(), results) << what;
+    EXPECT_EQ(system.counters().robot_frames_malformed, malformed + 1) << what;
+    malformed = system.counters().robot_frames_malformed;
+  }
+  EXPECT_EQ(system.robot_state(), link::RobotState::kIdle);
+  // The right length is answered.
+  station.send(link::GetParameters{});
+  station.run_ms(50);
+  EXPECT_EQ(station.parameters.size(), 1u);
+}
+
 TEST(RobotApp, MotorDriverFaultStopsTheRobotInTheFaultState) {
   host::HostSystemConfig c = config();
   c.motor_fault_at_ms = 4000;

@@ -44,6 +44,16 @@ class Station {
     system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
   }
 
+  /// A frame of `type` with an arbitrary payload (for malformed ones), from `source`.
+  void send_raw(link::MessageType type, std::span<const std::uint8_t> payload,
+                std::uint8_t source = link::address::kStation) {
+    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
+    const link::Header header{link::kProtocolVersion, type, source, robot_, sequence_++};
+    const auto n = link::encode_frame(header, payload, wire);
+    ASSERT_TRUE(n.has_value());
+    system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
+  }
+
   void step() {
     const std::uint32_t now = system_.now_ms();
     if (heartbeats && now - last_heartbeat_ms_ >= heartbeat_period_ms) {

@@ -297,6 +297,7 @@ HostCounters HostSystem::counters() const {
   c.radio_to_bridge_lost = up.lost;
   c.radio_to_bridge_corrupted = up.corrupted;
   c.robot_frames_rejected = impl_->robot.counters().frames_rejected;
+  c.robot_frames_malformed = impl_->robot.counters().frames_malformed;
   return c;
 }
 

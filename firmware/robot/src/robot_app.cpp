@@ -264,21 +264,24 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
   ++counters_.frames_received;
   if (frame.header.source == link::address::kStation) last_station_sequence_ = frame.header.sequence;
   const std::uint8_t from = frame.header.source;
-  bool handled = true;
+  // Every message is decoded; one that does not decode (a wrong length, a field out of range) is
+  // dropped unanswered and counted. SetParameters of the right length is the exception: its answer
+  // tells the station the set was refused.
+  bool malformed = false;
 
   switch (frame.header.type) {
     case link::MessageType::kHello:
       if (link::decode_message<link::Hello>(frame)) {
         send_hello(from);
       } else {
-        handled = false;
+        malformed = true;
       }
       break;
     case link::MessageType::kHeartbeat:
       if (link::decode_message<link::Heartbeat>(frame)) {
         heartbeat_.on_heartbeat(now_ms);
       } else {
-        handled = false;
+        malformed = true;
       }
       break;
     case link::MessageType::kSetParameters:
@@ -288,24 +291,33 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
         if (ok) params_ = set->values;
         send(link::Parameters{params_}, from);
         if (!ok) report_status(link::fault::kInvalidParameters);
-      } else {
-        // Out of range on the wire (bad gain mode, NaN, wrong length): an invalid parameter set.
+      } else if (frame.payload.size() == link::SetParameters::kPayloadSize) {
+        // Out of range on the wire (bad gain mode or controller, NaN): an invalid parameter set.
+        ++counters_.frames_malformed;
         send(link::Parameters{params_}, from);
         report_status(link::fault::kInvalidParameters);
+      } else {
+        malformed = true;
       }
       break;
     case link::MessageType::kGetParameters:
-      send(link::Parameters{params_}, from);
+      if (link::decode_message<link::GetParameters>(frame)) {
+        send(link::Parameters{params_}, from);
+      } else {
+        malformed = true;
+      }
       break;
     case link::MessageType::kStart:
       if (const auto start = link::decode_message<link::StartRun>(frame)) {
         on_start(*start, now_ms);
       } else {
-        handled = false;
+        malformed = true;
       }
       break;
     case link::MessageType::kStop:
-      if (state_ == link::RobotState::kRunning) {
+      if (!link::decode_message<link::Stop>(frame)) {
+        malformed = true;
+      } else if (state_ == link::RobotState::kRunning) {
         begin_stop(0);
         transition(link::RobotState::kAborted, 0);
       } else {
@@ -313,7 +325,11 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
       }
       break;
     case link::MessageType::kEmergencyStop:
-      estop_pending_ = true;  // acts at the next control sample (at once when not running)
+      if (link::decode_message<link::EmergencyStop>(frame)) {
+        estop_pending_ = true;  // acts at the next control sample (at once when not running)
+      } else {
+        malformed = true;
+      }
       break;
     case link::MessageType::kUploadBegin:
       if (const auto begin = link::decode_message<link::UploadBegin>(frame)) {
@@ -325,12 +341,15 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
         const auto reply = upload_.on_begin(*begin);
         if (reply.ack) send(*reply.ack, from);
         if (reply.result) send(*reply.result, from);
-        if (state_ == link::RobotState::kLoaded || state_ == link::RobotState::kFinished ||
-            state_ == link::RobotState::kAborted) {
+        // A new upload replaces the held trajectory; the verified one's UploadBegin again (its
+        // UploadResult was lost) or a refused one leaves it held.
+        const bool held = upload_.state() == link::UploadReceiverState::kComplete;
+        if (!held && (state_ == link::RobotState::kLoaded || state_ == link::RobotState::kFinished ||
+                      state_ == link::RobotState::kAborted)) {
           transition(link::RobotState::kIdle, 0);  // the held trajectory is gone
         }
       } else {
-        handled = false;
+        malformed = true;
       }
       break;
     case link::MessageType::kUploadChunk:
@@ -345,14 +364,14 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
           transition(link::RobotState::kLoaded, 0);
         }
       } else {
-        handled = false;
+        malformed = true;
       }
       break;
     default:
-      handled = false;
+      ++counters_.frames_ignored;
       break;
   }
-  if (!handled) ++counters_.frames_ignored;
+  if (malformed) ++counters_.frames_malformed;
 }
 
 void RobotApp::on_start(const link::StartRun& start, std::uint32_t now_ms) {

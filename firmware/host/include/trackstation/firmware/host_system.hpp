@@ -47,8 +47,9 @@ struct HostSystemConfig {
 struct HostCounters {
   std::uint64_t radio_to_robot_sent = 0, radio_to_robot_lost = 0, radio_to_robot_corrupted = 0;
   std::uint64_t radio_to_bridge_sent = 0, radio_to_bridge_lost = 0, radio_to_bridge_corrupted = 0;
-  std::uint64_t uart_rx_overruns = 0;       ///< station bytes lost because the bridge's RX buffer was full
-  std::uint64_t robot_frames_rejected = 0;  ///< radio payloads the robot's frame check refused
+  std::uint64_t uart_rx_overruns = 0;        ///< station bytes lost because the bridge's RX buffer was full
+  std::uint64_t robot_frames_rejected = 0;   ///< radio payloads the robot's frame check refused
+  std::uint64_t robot_frames_malformed = 0;  ///< frames the robot dropped for their payload (length, range)
 };
 
 class HostSystem {

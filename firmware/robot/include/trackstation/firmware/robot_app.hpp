@@ -53,9 +53,10 @@ struct RobotConfig {
 
 /// The robot's own counters (link health of its radio side is data too).
 struct RobotCounters {
-  std::uint32_t frames_received = 0;  ///< good frames addressed to this robot (or broadcast)
-  std::uint32_t frames_rejected = 0;  ///< radio payloads that fail the frame check (CRC, length, version)
-  std::uint32_t frames_ignored = 0;   ///< other destination, unknown type or malformed payload
+  std::uint32_t frames_received = 0;   ///< good frames addressed to this robot (or broadcast)
+  std::uint32_t frames_rejected = 0;   ///< radio payloads that fail the frame check (CRC, length, version)
+  std::uint32_t frames_ignored = 0;    ///< other destination or unknown type
+  std::uint32_t frames_malformed = 0;  ///< a payload of the wrong length or out of range: dropped
   std::uint32_t frames_sent = 0;
   std::uint32_t send_failures = 0;  ///< refused by the radio (TX FIFO full)
   std::uint32_t control_samples = 0;
