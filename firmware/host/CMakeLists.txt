@@ -5,5 +5,5 @@ add_library(ts_fw_host STATIC
 )
 add_library(ts::fw_host ALIAS ts_fw_host)
 target_include_directories(ts_fw_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ts_fw_host PUBLIC ts::core ts::link_protocol PRIVATE ts::fw_robot ts::fw_bridge)
+target_link_libraries(ts_fw_host PUBLIC ts::core ts::link_protocol ts::fw_robot PRIVATE ts::fw_bridge)
 ts_set_warnings(ts_fw_host)

@@ -72,7 +72,8 @@ ReplayFrames replay_frames(const LogContents& contents) {
   }
   if (!out.frames.empty()) {
     out.source = FrameSource::kRecorded;
-    // The robot the run talked to: the first robot address among the frames' sources.
+    // The robot the run talked to: the first robot address among the frames' sources; the station
+    // it was: the first station id in that robot's Hello answers.
     link::Deframer deframer;
     bool found = false;
     for (const ReplayFrame& f : out.frames) {
@@ -84,8 +85,12 @@ ReplayFrames replay_frames(const LogContents& contents) {
                         found = true;
                         out.robot_id = static_cast<std::uint8_t>(src - link::address::kRobotBase);
                       }
+                      if (out.station_id == 0 && found && src == link::address::robot(out.robot_id)) {
+                        if (const auto h = link::decode_message<link::Hello>(frame))
+                          out.station_id = h->station_id;
+                      }
                     });
-      if (found) break;
+      if (found && out.station_id != 0) break;
     }
     return out;
   }
@@ -244,7 +249,8 @@ void ReplayPlayer::rebuild() {
   transport_ = std::make_unique<ReplayTransport>(frames_.frames, name_, config_.tick_ms);
   station::SessionConfig sc;
   sc.robot_id = frames_.robot_id;
-  sc.tick_interval_ms = 0;  // ticks come from the transport's replay clock
+  sc.station_id = frames_.station_id;  // 0 (none recorded): the Session draws one
+  sc.tick_interval_ms = 0;             // ticks come from the transport's replay clock
   sc.handshake_timeout_ms = std::numeric_limits<std::uint32_t>::max();  // nobody can answer a replay
   session_ = std::make_unique<station::Session>(*transport_, sc);
   const std::uint16_t ts_ms = sample_time_ms(header());

@@ -104,13 +104,17 @@ int open_port(const std::string& path) {
   return fd;
 }
 
-/// Sends a Hello to `to` and waits for a Hello from it.
-bool hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence) {
+/// Sends a Hello (with `station_id`: asking for the robot) to `to` and waits for a Hello from it (for
+/// that station id, when one is given).
+std::optional<ts::link::Hello> hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence,
+                                              std::uint32_t station_id = 0) {
   std::array<std::uint8_t, ts::link::kMaxWireFrameSize> wire{};
-  const auto n = ts::link::encode_message(ts::link::Hello{}, ts::link::address::kStation, to, sequence, wire);
-  if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) return false;
+  ts::link::Hello hello;
+  hello.station_id = station_id;
+  const auto n = ts::link::encode_message(hello, ts::link::address::kStation, to, sequence, wire);
+  if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) return std::nullopt;
   ts::link::Deframer deframer;
-  bool got = false;
+  std::optional<ts::link::Hello> got;
   const auto end = Clock::now() + std::chrono::seconds(5);
   std::array<std::uint8_t, 256> buffer{};
   while (!got && Clock::now() < end) {
@@ -120,7 +124,9 @@ bool hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence) {
     if (r <= 0) continue;
     deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
                   [&](const ts::link::FrameView& f) {
-                    if (f.header.source == to && ts::link::decode_message<ts::link::Hello>(f)) got = true;
+                    const auto h = ts::link::decode_message<ts::link::Hello>(f);
+                    if (f.header.source == to && h && (station_id == 0 || h->station_id == station_id))
+                      got = h;
                   });
   }
   return got;
@@ -165,13 +171,13 @@ TEST(RobotSim, PtyAnswersSurvivesReopenAndQuitsRemovingTheLink) {
 
   int fd = open_port(link);
   ASSERT_GE(fd, 0);
-  EXPECT_TRUE(hello_exchange(fd, ts::link::address::kBridge, 0));
-  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1));
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::kBridge, 0).has_value());
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1).has_value());
   ::close(fd);  // the station goes away ...
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   fd = open_port(link);  // ... and comes back
   ASSERT_GE(fd, 0);
-  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 2));
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 2).has_value());
   ::close(fd);
   ::kill(c.pid, SIGTERM);
   EXPECT_EQ(wait_exit(c.pid, 5000), 0);
@@ -189,7 +195,7 @@ TEST(RobotSim, UnplugAndReplugAtTheSameLink) {
   ASSERT_TRUE(first.has_value());
   int fd = open_port(link);
   ASSERT_GE(fd, 0);
-  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 0));
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 0).has_value());
   // The port goes away: the open slave hangs up and the symlink disappears.
   bool hung_up = false;
   const auto end = Clock::now() + std::chrono::seconds(5);
@@ -210,7 +216,7 @@ TEST(RobotSim, UnplugAndReplugAtTheSameLink) {
   EXPECT_EQ(fs::read_symlink(link).string(), second->substr(5));
   fd = open_port(link);
   ASSERT_GE(fd, 0);
-  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1));
+  EXPECT_TRUE(hello_exchange(fd, ts::link::address::robot(0), 1).has_value());
   ::close(fd);
   EXPECT_EQ(wait_exit(c.pid, 10000), 0);  // --quit-after 30 s simulated = 3 s wall
   EXPECT_FALSE(fs::exists(fs::symlink_status(link)));
@@ -247,10 +253,15 @@ TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
     return static_cast<std::uint32_t>(
         std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
   };
-  std::uint8_t seq = 0;
+  // Take the robot: its answer assigns the session address every frame comes from.
+  const auto taken = hello_exchange(fd, link::address::robot(0), 0, 0x5EED0001u);
+  ASSERT_TRUE(taken.has_value());
+  ASSERT_NE(taken->session_address, 0);
+  const std::uint8_t source = taken->session_address;
+  std::uint8_t seq = 1;
   auto send = [&](const auto& msg) {
     std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const auto n = link::encode_message(msg, link::address::kStation, link::address::robot(0), seq++, wire);
+    const auto n = link::encode_message(msg, source, link::address::robot(0), seq++, wire);
     ASSERT_TRUE(n.has_value());
     const ssize_t w = ::write(fd, wire.data(), *n);
     ASSERT_EQ(w, static_cast<ssize_t>(*n)) << std::strerror(errno) << " at " << now_ms() << " ms";

@@ -76,7 +76,7 @@ std::uint32_t load_and_start(Station& station, const std::vector<link::Trajector
 
 TEST(RobotApp, SaysHelloOnStartAndAnswersHelloAndHeartbeatsAt5Hz) {
   host::HostSystem system(config());
-  Station station(system);
+  Station station(system, kRobot, 0x5EED0001u, false);
   station.run_ms(100);
   // The bridge's and the robot's hello on start.
   ASSERT_EQ(station.hellos.size(), 2u);
@@ -88,10 +88,16 @@ TEST(RobotApp, SaysHelloOnStartAndAnswersHelloAndHeartbeatsAt5Hz) {
   EXPECT_TRUE(robot_hello->msg.capabilities & link::capability::kControllerSelection);
   EXPECT_EQ(robot_hello->msg.robot_id, 0);
 
-  station.send(link::Hello{});
-  station.run_ms(100);
-  ASSERT_EQ(station.hellos.size(), 3u);
+  EXPECT_EQ(robot_hello->msg.station_id, 0u);  // the boot Hello is for nobody
+  EXPECT_EQ(robot_hello->msg.session_address, 0);
+  EXPECT_FALSE(system.robot().owner_address().has_value());
+
+  ASSERT_TRUE(station.greet());
+  ASSERT_EQ(station.hellos.size(), 4u);  // the bridge's answer and the robot's
   EXPECT_EQ(station.hellos.back().source, kRobot);
+  EXPECT_EQ(station.hellos.back().msg.station_id, station.station_id());
+  EXPECT_EQ(station.hellos.back().msg.session_address, link::address::kSessionFirst);
+  EXPECT_EQ(system.robot().owner_address(), link::address::kSessionFirst);
 
   const std::size_t before = station.robot_heartbeats.size();
   station.run_ms(2000);
@@ -547,6 +553,80 @@ TEST(RobotApp, APayloadOfTheWrongLengthIsDroppedAndCountedForEveryMessage) {
   station.send(link::GetParameters{});
   station.run_ms(50);
   EXPECT_EQ(station.parameters.size(), 1u);
+}
+
+// Defect C: the robot checked no source address, so a second station on the channel was answered,
+// could Stop a run and kept its failsafe from tripping.
+TEST(RobotApp, ASecondStationCannotTakeCommandOrKeepAliveAnOwnedRobotButItsEmergencyStopWorks) {
+  host::HostSystem system(config());
+  Station owner(system);
+  ASSERT_EQ(owner.source(), link::address::kSessionFirst);
+  Station other(system, kRobot, 0x0BADF00Du, false);
+  // Both stations share one serial line here: each keeps what is meant for it by its id.
+  other.heartbeats = false;
+  EXPECT_FALSE(other.greet());
+  EXPECT_TRUE(other.refused());
+  EXPECT_EQ(system.robot().counters().hellos_refused, 1u);
+
+  const auto samples = wire_samples(paper_square());
+  load_and_start(owner, samples);
+  // A Stop from another source (0x05, and the unassigned 0x00) is refused, counted, not answered.
+  const std::uint32_t refused = system.robot().counters().frames_refused;
+  owner.send_raw(link::MessageType::kStop, {}, 0x05);
+  owner.send_raw(link::MessageType::kStop, {}, link::address::kStation);
+  owner.run_ms(300);
+  EXPECT_EQ(system.robot_state(), link::RobotState::kRunning);
+  EXPECT_EQ(system.robot().counters().frames_refused, refused + 2);
+
+  // The owner goes silent; heartbeats from 0x05 do not keep the run alive: the failsafe trips.
+  owner.heartbeats = false;
+  const std::uint32_t silent_at = system.now_ms();
+  const std::array<std::uint8_t, 5> hb{};
+  for (int i = 0; i < 10; ++i) {
+    owner.send_raw(link::MessageType::kHeartbeat, hb, 0x05);
+    owner.run_ms(100);
+  }
+  ASSERT_EQ(system.robot_state(), link::RobotState::kAborted);
+  EXPECT_EQ(owner.statuses.back().msg.faults, link::fault::kHeartbeatTimeout);
+  EXPECT_LT(owner.statuses.back().at_ms - silent_at, 700u);
+  // At rest after the failsafe, the silent owner's robot is free: the other station takes it, and
+  // the held trajectory (not its own) is dropped.
+  ASSERT_TRUE(owner.run_until([&] { return !system.robot().owner_address().has_value(); }, 3000));
+  EXPECT_TRUE(other.greet());
+  EXPECT_EQ(other.source(), link::address::kSessionFirst + 1);
+  other.run_ms(50);
+  EXPECT_EQ(system.robot_state(), link::RobotState::kIdle);
+  other.send(start_for(link::trajectory_hash(100, samples)));
+  other.run_ms(100);
+  EXPECT_EQ(other.statuses.back().msg.faults, link::fault::kTrajectoryHash);
+}
+
+TEST(RobotApp, AnEmergencyStopFromAnyStationStopsTheRun) {
+  host::HostSystem system(config());
+  Station owner(system);
+  const auto samples = wire_samples(paper_square());
+  load_and_start(owner, samples);
+  owner.run_ms(500);
+  owner.send_raw(link::MessageType::kEmergencyStop, {}, 0x07);
+  ASSERT_TRUE(owner.run_until([&] { return owner.last_state() == link::RobotState::kAborted; }, 300));
+  EXPECT_EQ(owner.statuses.back().msg.faults, link::fault::kEmergencyStop);
+}
+
+TEST(RobotApp, AnOwnersSilenceFreesAnIdleRobotAfterTheReleaseTime) {
+  host::HostSystem system(config());
+  Station owner(system);
+  owner.heartbeats = false;
+  const std::uint32_t t0 = system.now_ms();
+  ASSERT_TRUE(owner.run_until([&] { return !system.robot().owner_address().has_value(); }, 5000));
+  // Counted from the robot's hearing of the Hello, the line and radio time before t0.
+  EXPECT_GE(system.now_ms() - t0, firmware::robot::kOwnerReleaseMs - 50);
+  EXPECT_LE(system.now_ms() - t0, firmware::robot::kOwnerReleaseMs + 10);
+  // A restarted station (a new id) gets its robot back.
+  Station restarted(system, kRobot, 0x5EED0002u);
+  EXPECT_EQ(restarted.source(), link::address::kSessionFirst + 1);
+  // The owner greeting again keeps its address.
+  EXPECT_TRUE(restarted.greet());
+  EXPECT_EQ(restarted.source(), link::address::kSessionFirst + 1);
 }
 
 TEST(RobotApp, MotorDriverFaultStopsTheRobotInTheFaultState) {

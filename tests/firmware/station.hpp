@@ -26,8 +26,26 @@ struct Timed {
 
 class Station {
  public:
-  explicit Station(host::HostSystem& system, std::uint8_t robot = link::address::robot(0))
-      : system_(system), robot_(robot) {}
+  /// greet: take the robot at once (greet()), as a station does before anything else.
+  explicit Station(host::HostSystem& system, std::uint8_t robot = link::address::robot(0),
+                   std::uint32_t station_id = 0x5EED0001u, bool greet_now = true)
+      : system_(system), robot_(robot), station_id_(station_id) {
+    if (greet_now) greet();
+  }
+
+  /// Hello with this station's id until the robot answers it: true when it assigned a session
+  /// address (the source of every frame from then on), false when refused or unanswered.
+  bool greet(std::uint32_t max_ms = 500) {
+    refused_ = false;
+    for (std::uint32_t waited = 0; waited < max_ms; waited += 50) {  // again every 50 ms (lost on the radio)
+      send(link::Hello{link::kProtocolVersion, 0, 0, 0, 0, 0, station_id_, 0}, link::address::kBroadcast);
+      if (run_until([&] { return source_ != link::address::kStation || refused_; }, 50)) break;
+    }
+    return source_ != link::address::kStation;
+  }
+  std::uint8_t source() const { return source_; }
+  bool refused() const { return refused_; }
+  std::uint32_t station_id() const { return station_id_; }
 
   /// Heartbeats to the robot every heartbeat_period_ms while true (as a session does).
   bool heartbeats = true;
@@ -38,17 +56,16 @@ class Station {
   template <typename Msg>
   void send(const Msg& msg, std::optional<std::uint8_t> destination = std::nullopt) {
     std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const auto n =
-        link::encode_message(msg, link::address::kStation, destination.value_or(robot_), sequence_++, wire);
+    const auto n = link::encode_message(msg, source_, destination.value_or(robot_), sequence_++, wire);
     ASSERT_TRUE(n.has_value());
     system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
   }
 
   /// A frame of `type` with an arbitrary payload (for malformed ones), from `source`.
   void send_raw(link::MessageType type, std::span<const std::uint8_t> payload,
-                std::uint8_t source = link::address::kStation) {
+                std::optional<std::uint8_t> source = std::nullopt) {
     std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const link::Header header{link::kProtocolVersion, type, source, robot_, sequence_++};
+    const link::Header header{link::kProtocolVersion, type, source.value_or(source_), robot_, sequence_++};
     const auto n = link::encode_frame(header, payload, wire);
     ASSERT_TRUE(n.has_value());
     system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
@@ -129,7 +146,16 @@ class Station {
     const std::uint32_t now = system_.now_ms();
     if (f.header.source == robot_) last_robot_sequence_ = f.header.sequence;
     const std::uint8_t src = f.header.source;
-    if (auto m = link::decode_message<link::Hello>(f)) hellos.push_back({now, src, *m});
+    if (auto m = link::decode_message<link::Hello>(f)) {
+      hellos.push_back({now, src, *m});
+      if (src == robot_ && m->station_id == station_id_) {
+        if (m->session_address == 0) {
+          refused_ = true;
+        } else {
+          source_ = m->session_address;
+        }
+      }
+    }
     if (auto m = link::decode_message<link::Heartbeat>(f)) robot_heartbeats.push_back({now, src, *m});
     if (auto m = link::decode_message<link::Status>(f)) statuses.push_back({now, src, *m});
     if (auto m = link::decode_message<link::Parameters>(f)) parameters.push_back({now, src, *m});
@@ -160,6 +186,9 @@ class Station {
 
   host::HostSystem& system_;
   std::uint8_t robot_;
+  std::uint32_t station_id_;
+  std::uint8_t source_ = link::address::kStation;  // the session address once the robot assigned one
+  bool refused_ = false;
   link::Deframer deframer_;
   std::uint8_t sequence_ = 0;
   std::uint8_t last_robot_sequence_ = 0;

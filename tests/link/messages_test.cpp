@@ -60,9 +60,9 @@ TEST(Messages, TelemetryPoseRejectsInt24Min) {
 }
 
 TEST(Messages, HelloRoundTripAndLayout) {
-  const Hello m{1, 2, 3, 4, 0xA1B2C3D4u, 7};
+  const Hello m{1, 2, 3, 4, 0xA1B2C3D4u, 7, 0x11223344u, 0x05};
   EXPECT_EQ(round_trip(m), m);
-  EXPECT_EQ(payload_of(m), (Bytes{1, 2, 3, 4, 0xD4, 0xC3, 0xB2, 0xA1, 7}));
+  EXPECT_EQ(payload_of(m), (Bytes{1, 2, 3, 4, 0xD4, 0xC3, 0xB2, 0xA1, 7, 0x44, 0x33, 0x22, 0x11, 0x05}));
 }
 
 TEST(Messages, HeartbeatRoundTripAndLayout) {

@@ -83,7 +83,7 @@ class FakeTransport final : public Transport {
 /// A complete serial frame (COBS + delimiter) of `msg`.
 template <typename Msg>
 QByteArray frame_of(const Msg& msg, std::uint8_t source, std::uint8_t sequence,
-                    std::uint8_t destination = address::kStation) {
+                    std::uint8_t destination = address::kSessionFirst) {
   std::array<std::uint8_t, kMaxWireFrameSize> out{};
   const auto n = encode_message(msg, source, destination, sequence, out);
   return QByteArray(reinterpret_cast<const char*>(out.data()), static_cast<qsizetype>(n.value_or(0)));

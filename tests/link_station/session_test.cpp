@@ -14,17 +14,30 @@ using test::frame_of;
 
 constexpr std::uint8_t kRobot = address::robot(0);
 
-SessionConfig manual_config() {
-  SessionConfig c;
-  c.tick_interval_ms = 0;  // the test ticks
-  return c;
-}
+/// The station id the tests give the station, and the session address the robot assigns it.
+inline constexpr std::uint32_t kStationId = 0x5EED0001u;
+inline constexpr std::uint8_t kSession = address::kSessionFirst;
 
-Hello robot_hello() {
+/// The robot's answer to our Hello (station_id = kStationId: it takes us, at kSession), or with
+/// station_id 0 its boot Hello (for nobody).
+Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession) {
   Hello h;
   h.firmware_major = 1;
   h.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
+  h.station_id = station_id;
+  h.session_address = station_id == 0 ? 0 : session;
   return h;
+}
+/// The robot's boot Hello.
+Hello boot_hello() {
+  return robot_hello(0);
+}
+
+SessionConfig manual_config() {
+  SessionConfig c;
+  c.tick_interval_ms = 0;  // the test ticks
+  c.station_id = kStationId;
+  return c;
 }
 
 class SessionTest : public ::testing::Test {
@@ -119,17 +132,19 @@ TEST_F(SessionTest, LateAnswersToRetriedHellosAreNotARestartButANewHelloIs) {
   EXPECT_EQ(restarts(), 0) << events.join("\n").toStdString();
   EXPECT_EQ(session.link_state(), LinkState::kUp);
 
-  // A Hello nobody asked for, once every answer came: the robot restarted.
+  // The robot's boot Hello (for nobody) after the handshake: it restarted.
   run_for(200);
-  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
   EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
 
-  // Also when some answers were lost: a Hello long after our last one is a restart.
+  // Also long after: an answer to our Hello (our station id) is never a restart, a boot Hello is.
   ASSERT_TRUE(session.start());
   run_for(600);  // two Hellos
   transport.feed(frame_of(robot_hello(), kRobot, 0));
   run_for(4000);
-  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  transport.feed(frame_of(robot_hello(), kRobot, 1));
+  EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
+  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
   EXPECT_EQ(restarts(), 2) << events.join("\n").toStdString();
 }
 
@@ -142,8 +157,7 @@ TEST_F(SessionTest, ARestartWhoseBootHelloPassedForAnAnswerIsToldByTheHeartbeats
   transport.feed(frame_of(Heartbeat{40'000, 0}, kRobot, robot_seq++));
   run_for(300);
   transport.feed(frame_of(Heartbeat{40'300, 0}, kRobot, robot_seq++));
-  // The robot reboots: its boot Hello comes while our retry is unanswered, so it passes for the answer.
-  transport.feed(frame_of(robot_hello(), kRobot, 0));
+  // The robot reboots and its boot Hello is lost: its next Heartbeat's uptime tells the restart.
   const auto restarts = [&] { return events.filter("uptime went back").size(); };
   EXPECT_EQ(restarts(), 0) << events.join("\n").toStdString();
   run_for(200);
@@ -158,8 +172,8 @@ TEST_F(SessionTest, ARestartWhoseBootHelloPassedForAnAnswerIsToldByTheHeartbeats
 
   // A restart told by its Hello is not told again by the next Heartbeat.
   run_for(4000);
-  transport.feed(frame_of(robot_hello(), kRobot, 0));
-  transport.feed(frame_of(Heartbeat{10, 0}, kRobot, 1));
+  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
+  transport.feed(frame_of(Heartbeat{10, 0}, kRobot, 1, address::kStation));
   EXPECT_EQ(events.filter("said Hello again").size(), 1) << events.join("\n").toStdString();
   EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
 }
@@ -479,13 +493,15 @@ TEST_F(SessionTest, HeartbeatEchoGivesTheRoundTrip) {
 TEST_F(SessionTest, RatesOverTheWindow) {
   handshake();
   const QByteArray hb = frame_of(Heartbeat{}, kRobot, 1);
+  const QByteArray hello = frame_of(robot_hello(), kRobot, 0);
   for (int i = 0; i < 10; ++i) {
     transport.feed(frame_of(Heartbeat{}, kRobot, robot_seq++));
     run_for(100);
   }
   // Over the 1 s window: 10 heartbeats (+ the Hello in the first window, which may fall in).
   EXPECT_NEAR(session.stats().robot.frames_per_s, 10.0, 1.5);
-  EXPECT_NEAR(session.stats().robot.bytes_per_s, 10.0 * hb.size(), 1.5 * hb.size());
+  EXPECT_GE(session.stats().robot.bytes_per_s, 8.5 * hb.size());
+  EXPECT_LE(session.stats().robot.bytes_per_s, 11.5 * hb.size() + hello.size());
   EXPECT_GT(session.stats().tx_bytes_per_s, 0.0);
 }
 

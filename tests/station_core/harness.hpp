@@ -20,17 +20,36 @@ inline constexpr std::uint8_t kRobot = address::robot(0);
 /// A complete serial frame (COBS + delimiter) of `msg`.
 template <typename Msg>
 std::vector<std::uint8_t> frame_of(const Msg& msg, std::uint8_t source, std::uint8_t sequence,
-                                   std::uint8_t destination = address::kStation) {
+                                   std::uint8_t destination = address::kSessionFirst) {
   std::array<std::uint8_t, kMaxWireFrameSize> out{};
   const auto n = encode_message(msg, source, destination, sequence, out);
   return {out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n.value_or(0))};
 }
 
-inline Hello robot_hello() {
+/// The station id the tests give the station, and the session address the robot assigns it.
+inline constexpr std::uint32_t kStationId = 0x5EED0001u;
+inline constexpr std::uint8_t kSession = address::kSessionFirst;
+
+/// The robot's answer to our Hello (station_id = kStationId: it takes us, at kSession), or with
+/// station_id 0 its boot Hello (for nobody).
+inline Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession) {
   Hello h;
   h.firmware_major = 1;
   h.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
+  h.station_id = station_id;
+  h.session_address = station_id == 0 ? 0 : session;
   return h;
+}
+/// The robot's boot Hello.
+inline Hello boot_hello() {
+  return robot_hello(0);
+}
+
+/// A config with kStationId.
+inline StationLinkConfig test_config() {
+  StationLinkConfig c;
+  c.station_id = kStationId;
+  return c;
 }
 
 struct Sent {
@@ -52,7 +71,7 @@ std::size_t count_of(const std::vector<Sent>& sent) {
 
 class Harness {
  public:
-  explicit Harness(StationLinkConfig config = {})
+  explicit Harness(StationLinkConfig config = test_config())
       : link(config, [this](const LinkEvent& e) {
           events.push_back(e);
           if (on_event) on_event(e);

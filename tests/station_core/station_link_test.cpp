@@ -78,13 +78,23 @@ TEST(StationLink, ARobotHelloNobodyAskedForIsARestartALateAnswerIsNot) {
     h.feed(frame_of(robot_hello(), kRobot, h.robot_seq++));
   }
   EXPECT_TRUE(h.of<events::RobotRestarted>().empty());
+  EXPECT_EQ(h.link.source_address(), test::kSession);
   h.run_for(200);
-  h.feed(frame_of(robot_hello(), kRobot, 0));
+  h.take_sent();
+  // The robot's boot Hello (for nobody) after the handshake: it restarted and owns nobody, so the
+  // station says Hello again from the unassigned address.
+  h.feed(frame_of(test::boot_hello(), kRobot, 0, address::kStation));
   const auto restarts = h.of<events::RobotRestarted>();
   ASSERT_EQ(restarts.size(), 1u);
   EXPECT_FALSE(restarts[0].by_uptime);
   EXPECT_EQ(text(restarts[0]), "robot 0 said Hello again (it restarted?)");
   EXPECT_EQ(h.link.robot_state_source(), StateSource::kNone);
+  EXPECT_EQ(h.link.source_address(), address::kStation);
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  const auto sent = h.take_sent();
+  ASSERT_EQ(count_of<Hello>(sent), 1u);
+  EXPECT_EQ(sent[0].header.source, address::kStation);
+  EXPECT_EQ(sent[0].as<Hello>()->station_id, test::kStationId);
 }
 
 TEST(StationLink, ARestartIsToldByTheHeartbeatsUptimeGoingBack) {
@@ -324,6 +334,77 @@ TEST(StationLink, FaultsAreNamed) {
   EXPECT_EQ(fault_names(0), "");
   EXPECT_EQ(fault_names(fault::kHeartbeatTimeout | fault::kEncoder), "heartbeat timeout, encoder");
   EXPECT_EQ(fault_names(0x8000), "unknown 0x8000");
+}
+
+TEST(StationLink, TheRobotsAnswerAssignsTheSourceAddressOfEveryFrameFromThenOn) {
+  Harness h;
+  h.start();
+  auto sent = h.take_sent();
+  ASSERT_EQ(count_of<Hello>(sent), 1u);
+  EXPECT_EQ(sent[0].header.source, address::kStation);
+  EXPECT_EQ(sent[0].as<Hello>()->station_id, test::kStationId);
+  // The robot's boot Hello (for nobody) does not complete the handshake: it owns nobody yet.
+  h.feed(frame_of(test::boot_hello(), kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  // An answer to another station's Hello is not ours either.
+  h.feed(frame_of(test::robot_hello(0x0BADF00Du, 0x07), kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  h.feed(frame_of(test::robot_hello(test::kStationId, 0x09), kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
+  EXPECT_EQ(h.link.source_address(), 0x09);
+  h.link.request_parameters(h.now);
+  sent = h.take_sent();
+  ASSERT_FALSE(sent.empty());
+  for (const auto& f : sent) EXPECT_EQ(f.header.source, 0x09) << static_cast<int>(f.header.type);
+  // The robot's frames to another session address are another station's: counted, not taken.
+  h.feed(frame_of(Status{RobotState::kRunning, 0}, kRobot, h.robot_seq++, 0x03));
+  EXPECT_EQ(h.link.stats().for_other_stations, 1u);
+  EXPECT_FALSE(h.link.robot_state().has_value());
+  h.feed(frame_of(Status{RobotState::kLoaded, 0}, kRobot, h.robot_seq++, 0x09));
+  EXPECT_EQ(h.link.robot_state(), RobotState::kLoaded);
+}
+
+TEST(StationLink, ARobotOwnedByAnotherStationRefusesUsWeSayWhyAndKeepGreeting) {
+  Harness h;
+  h.start();
+  h.take_sent();
+  h.now += 12;
+  h.feed(frame_of(test::robot_hello(test::kStationId, 0), kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  EXPECT_EQ(h.link.stats().ownership_refusals, 1u);
+  EXPECT_EQ(h.link.source_address(), address::kStation);
+  const auto states = h.of<events::LinkStateChanged>();
+  ASSERT_FALSE(states.empty());
+  EXPECT_NE(states.back().reason.find("owned by another station"), std::string::npos) << states.back().reason;
+  // Greeting goes on; every refusal is counted, told once.
+  for (int i = 0; i < 4; ++i) {
+    h.run_for(500);
+    EXPECT_EQ(count_of<Hello>(h.take_sent()), 1u);
+    h.feed(frame_of(test::robot_hello(test::kStationId, 0), kRobot, h.robot_seq++, address::kStation));
+  }
+  EXPECT_EQ(h.link.stats().ownership_refusals, 5u);
+  EXPECT_EQ(h.of<events::LinkStateChanged>().size(), states.size());
+  h.run_for(1000);
+  const auto failed = h.of<events::HandshakeFailed>();
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_EQ(failed[0].reason,
+            "robot 0 is owned by another station (5 Hello(s) refused); saying Hello again until it is free");
+  // Once the owner's silence frees the robot, our next Hello takes it.
+  h.run_for(500);
+  h.feed(frame_of(test::robot_hello(), kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
+  EXPECT_EQ(h.link.source_address(), test::kSession);
+}
+
+TEST(StationLink, AHeartbeatToNoSessionAfterTheHandshakeMeansTheRobotFreedUs) {
+  Harness h;
+  h.handshake();
+  EXPECT_EQ(h.link.source_address(), test::kSession);
+  h.feed(frame_of(Heartbeat{5000, 0}, kRobot, h.robot_seq++, address::kStation));
+  EXPECT_EQ(h.link.source_address(), address::kStation);
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  const auto sent = h.take_sent();
+  ASSERT_EQ(count_of<Hello>(sent), 1u);
 }
 
 }  // namespace

@@ -286,6 +286,10 @@ link::RobotState HostSystem::robot_state() const {
   return impl_->robot.state();
 }
 
+const robot::RobotApp& HostSystem::robot() const {
+  return impl_->robot;
+}
+
 HostCounters HostSystem::counters() const {
   HostCounters c = impl_->counters;
   const ChannelStats& down = impl_->bridge_radio.stats();

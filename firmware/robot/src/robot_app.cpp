@@ -123,8 +123,10 @@ void RobotApp::send(const Msg& msg, std::uint8_t destination) {
   }
 }
 
-void RobotApp::send_hello(std::uint8_t destination) {
+void RobotApp::send_hello(std::uint8_t destination, std::uint32_t station_id, std::uint8_t session_address) {
   link::Hello hello;
+  hello.station_id = station_id;
+  hello.session_address = session_address;
   hello.firmware_major = kFirmwareMajor;
   hello.firmware_minor = kFirmwareMinor;
   hello.firmware_patch = kFirmwarePatch;
@@ -137,11 +139,11 @@ void RobotApp::send_hello(std::uint8_t destination) {
 void RobotApp::transition(link::RobotState next, std::uint16_t faults) {
   state_ = next;
   faults_ = faults;
-  send(link::Status{state_, faults_}, link::address::kStation);
+  send(link::Status{state_, faults_}, station_address());
 }
 
 void RobotApp::report_status(std::uint16_t extra_faults) {
-  send(link::Status{state_, static_cast<std::uint16_t>(faults_ | extra_faults)}, link::address::kStation);
+  send(link::Status{state_, static_cast<std::uint16_t>(faults_ | extra_faults)}, station_address());
 }
 
 void RobotApp::set_setpoints(float left_radps, float right_radps) {
@@ -184,6 +186,7 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
   if (motor_fault || estop_pending_ || (state_ == link::RobotState::kRunning && heartbeat_.expired(now_ms)))
     check_safety(now_ms, motor_fault);
   if (ramping_) ramp_step();
+  if (owner_id_ != 0 && now_ms - owner_heard_ms_ >= config_.failsafe_timeout_ms) check_owner(now_ms);
 
   if ((state_ == link::RobotState::kRunning || stopping_) &&
       static_cast<std::int32_t>(now_ms - next_sample_ms_) >= 0) {
@@ -196,7 +199,7 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
 
   if (now_ms - last_heartbeat_sent_ms_ >= kHeartbeatPeriodMs) {
     last_heartbeat_sent_ms_ = now_ms;
-    send(link::Heartbeat{now_ms, last_station_sequence_}, link::address::kStation);
+    send(link::Heartbeat{now_ms, last_station_sequence_}, station_address());
   }
 }
 
@@ -262,8 +265,18 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
     return;
   }
   ++counters_.frames_received;
-  if (frame.header.source == link::address::kStation) last_station_sequence_ = frame.header.sequence;
   const std::uint8_t from = frame.header.source;
+  const bool from_owner = owner_id_ != 0 && from == owner_address_;
+  if (from_owner) {
+    owner_heard_ms_ = now_ms;
+    last_station_sequence_ = frame.header.sequence;
+  } else if (frame.header.type != link::MessageType::kHello &&
+             frame.header.type != link::MessageType::kEmergencyStop) {
+    // Only the owner commands the robot and keeps it alive; a Hello asks for it and an EmergencyStop
+    // is obeyed from anyone (stopping is always safe, and the one who sees the danger may not own it).
+    ++counters_.frames_refused;
+    return;
+  }
   // Every message is decoded; one that does not decode (a wrong length, a field out of range) is
   // dropped unanswered and counted. SetParameters of the right length is the exception: its answer
   // tells the station the set was refused.
@@ -271,8 +284,8 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
 
   switch (frame.header.type) {
     case link::MessageType::kHello:
-      if (link::decode_message<link::Hello>(frame)) {
-        send_hello(from);
+      if (const auto hello = link::decode_message<link::Hello>(frame)) {
+        on_hello(*hello, from, now_ms);
       } else {
         malformed = true;
       }
@@ -372,6 +385,42 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
       break;
   }
   if (malformed) ++counters_.frames_malformed;
+}
+
+void RobotApp::on_hello(const link::Hello& hello, std::uint8_t from, std::uint32_t now_ms) {
+  if (hello.station_id == 0) {  // no station id: a probe, answered, taking nothing
+    send_hello(from);
+    return;
+  }
+  if (owner_id_ != 0 && hello.station_id != owner_id_) {
+    ++counters_.hellos_refused;
+    send_hello(from, hello.station_id, 0);
+    return;
+  }
+  bool dropped = false;
+  if (owner_id_ == 0) {
+    owner_id_ = hello.station_id;
+    owner_address_ = next_session_address_;
+    next_session_address_ = next_session_address_ == link::address::kSessionLast
+                                ? link::address::kSessionFirst
+                                : static_cast<std::uint8_t>(next_session_address_ + 1);
+    if (owner_id_ != previous_owner_id_) {
+      // Another station's trajectory is not this one's to run.
+      upload_.clear();
+      dropped = state_ == link::RobotState::kLoaded || state_ == link::RobotState::kFinished ||
+                state_ == link::RobotState::kAborted;
+    }
+    previous_owner_id_ = owner_id_;
+  }
+  owner_heard_ms_ = now_ms;
+  send_hello(from, owner_id_, owner_address_);
+  if (dropped) transition(link::RobotState::kIdle, 0);
+}
+
+void RobotApp::check_owner(std::uint32_t now_ms) {
+  if (state_ == link::RobotState::kRunning || stopping_) return;  // the failsafe acts first
+  const bool failsafe_stopped = (faults_ & link::fault::kHeartbeatTimeout) != 0 && !ramping_;
+  if (failsafe_stopped || now_ms - owner_heard_ms_ >= kOwnerReleaseMs) owner_id_ = 0;
 }
 
 void RobotApp::on_start(const link::StartRun& start, std::uint32_t now_ms) {
@@ -499,8 +548,8 @@ void RobotApp::control_sample() {
 }
 
 void RobotApp::send_telemetry(const link::TelemetrySample& sample) {
-  send(link::telemetry_pose(sample), link::address::kStation);
-  send(link::telemetry_control(sample), link::address::kStation);
+  send(link::telemetry_pose(sample), station_address());
+  send(link::telemetry_control(sample), station_address());
 }
 
 }  // namespace ts::firmware::robot

@@ -57,6 +57,8 @@ std::optional<std::size_t> Hello::encode(std::span<std::uint8_t> out) const {
   w.u8(firmware_patch);
   w.u32(capabilities);
   w.u8(robot_id);
+  w.u32(station_id);
+  w.u8(session_address);
   return w.result();
 }
 
@@ -70,6 +72,8 @@ std::optional<Hello> Hello::decode(std::span<const std::uint8_t> in) {
   m.firmware_patch = r.u8();
   m.capabilities = r.u32();
   m.robot_id = r.u8();
+  m.station_id = r.u32();
+  m.session_address = r.u8();
   if (!r.done()) return std::nullopt;
   return m;
 }

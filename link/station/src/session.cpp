@@ -1,8 +1,19 @@
 #include "trackstation/link/station/session.hpp"
 
+#include <random>
 #include <type_traits>
 
 namespace ts::link::station {
+namespace {
+
+/// The config with a random, non-zero station id when it has none.
+SessionConfig with_station_id(SessionConfig config) {
+  std::random_device random;
+  while (config.station_id == 0) config.station_id = random();
+  return config;
+}
+
+}  // namespace
 
 QString describe_faults(std::uint16_t faults) {
   return QString::fromStdString(fault_names(faults));
@@ -11,7 +22,7 @@ QString describe_faults(std::uint16_t faults) {
 Session::Session(Transport& transport, SessionConfig config, QObject* parent)
     : QObject(parent),
       transport_(transport),
-      config_(std::move(config)),
+      config_(with_station_id(std::move(config))),
       link_(config_, [this](const LinkEvent& e) { deliver(e); }) {
   QObject::connect(&transport_, &Transport::bytes_received, this, &Session::on_bytes);
   QObject::connect(&transport_, &Transport::error_occurred, this, [this](const QString& message) {

@@ -47,7 +47,8 @@ namespace link = ts::link;
 namespace cycles {
 
 constexpr std::uint16_t kSampleTimeMs = 10;
-constexpr std::size_t kMaxSamples = 110;  // the longest run (1000 ms) and 10 samples to spare
+constexpr std::size_t kMaxSamples = 110;           // the longest run (1000 ms) and 10 samples to spare
+constexpr std::uint32_t kStationId = 0x5EED0001u;  // the in-image station's id in its Hello
 
 /// The bridge's serial line: two of the boards' UART driver rings (hal::ByteRing, the main loop's side of
 /// Uart0Port and of the K64F's Uart0Serial: the same bulk push/pop), without the UART and its interrupts
@@ -139,7 +140,7 @@ struct Scenario {
   template <typename Msg>
   bool station_send(const Msg& msg, std::uint8_t destination) {
     std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const auto n = link::encode_message(msg, link::address::kStation, destination, station_sequence++, wire);
+    const auto n = link::encode_message(msg, station_source, destination, station_sequence++, wire);
     return n && serial.station_write(std::span<const std::uint8_t>(wire).first(*n));
   }
 
@@ -147,6 +148,9 @@ struct Scenario {
   void station_receive(link::UploadSender* sender) {
     deframer.feed(serial.station_take(), [&](const link::FrameView& f) {
       if (const auto m = link::decode_message<link::Status>(f)) robot_state = m->state;
+      if (const auto m = link::decode_message<link::Hello>(f)) {
+        if (m->station_id == kStationId) station_source = m->session_address;  // the robot took us
+      }
       if (sender == nullptr) return;
       if (const auto m = link::decode_message<link::UploadAck>(f)) sender->on_ack(*m, now_ms);
       if (const auto m = link::decode_message<link::UploadResult>(f)) sender->on_result(*m, now_ms);
@@ -163,6 +167,7 @@ struct Scenario {
   ts::firmware::robot::RobotApp robot;
   link::Deframer deframer;
   std::uint8_t station_sequence = 0;
+  std::uint8_t station_source = link::address::kStation;  // the session address once assigned
   link::RobotState robot_state = link::RobotState::kIdle;
   std::uint32_t bridge_sent_before = 0, robot_sent_before = 0;  // radio payloads before run_100hz
 };
@@ -227,8 +232,15 @@ bool set_up(Scenario& s) {
   p.sample_time_ms = kSampleTimeMs;
   p.max_wheel_speed_mmps = 600;
   p.max_wheel_accel_mmps2 = 1000;
-  if (!s.station_send(link::Hello{}, link::address::kBridge) ||
-      !s.station_send(link::Hello{}, link::address::robot(0)) ||
+  link::Hello hello;
+  hello.station_id = kStationId;
+  if (!s.station_send(hello, link::address::kBridge) || !s.station_send(hello, link::address::robot(0)))
+    return false;
+  for (int i = 0; i < 200 && s.station_source == link::address::kStation; ++i) {
+    s.step();
+    s.station_receive(nullptr);
+  }
+  if (s.station_source == link::address::kStation ||
       !s.station_send(link::SetParameters{p}, link::address::robot(0)))
     return false;
   auto* sender =

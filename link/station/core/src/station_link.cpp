@@ -60,7 +60,7 @@ void StationLink::send(const Msg& msg, std::uint8_t destination, std::uint64_t n
 void StationLink::send_payload(MessageType type, std::span<const std::uint8_t> payload,
                                std::uint8_t destination, std::uint64_t now_ms) {
   std::array<std::uint8_t, kMaxWireFrameSize> out{};
-  const Header header{kProtocolVersion, type, address::kStation, destination, tx_sequence_};
+  const Header header{kProtocolVersion, type, source_address_, destination, tx_sequence_};
   const auto n = encode_frame(header, payload, out);
   if (!n) return;
   statistics_.on_sent(tx_sequence_, now_ms);
@@ -87,6 +87,7 @@ void StationLink::send_hello(std::uint64_t now_ms) {
   hello.protocol_version = kProtocolVersion;
   hello.capabilities = capability::kTelemetry | capability::kTrajectoryUpload | capability::kScheduledGains;
   hello.robot_id = 0;
+  hello.station_id = config_.station_id;
   handshake_.hello_sent(now_ms);
   // Broadcast: the bridge answers it and relays it, the robot answers it; one sequence number, so
   // neither sees a gap for a frame meant for the other.
@@ -118,6 +119,7 @@ void StationLink::stop() {
 
 void StationLink::begin_handshake(std::uint64_t now_ms) {
   handshake_.begin(now_ms);
+  refusal_told_ = false;
   set_link_state(LinkState::kHandshaking, "saying Hello to robot " + std::to_string(config_.robot_id));
   send_hello(now_ms);
 }
@@ -216,6 +218,12 @@ void StationLink::feed(std::span<const std::uint8_t> bytes, std::uint64_t now_ms
   }
 }
 
+std::string StationLink::owned_by_another() const {
+  return "robot " + std::to_string(config_.robot_id) + " is owned by another station (" +
+         std::to_string(statistics_.stats().ownership_refusals) +
+         " Hello(s) refused); saying Hello again until it is free";
+}
+
 std::string StationLink::version_mismatch() const {
   return std::to_string(deframer_.counters().bad_version) + " frame(s) in protocol version " +
          std::to_string(deframer_.last_bad_version()) + " dropped: this station speaks version " +
@@ -224,6 +232,13 @@ std::string StationLink::version_mismatch() const {
 
 void StationLink::on_frame(const FrameView& frame, std::uint64_t now_ms) {
   statistics_.set_rx(deframer_.counters());
+  const std::uint8_t dest = frame.header.destination;
+  if (frame.header.source == robot_address_ && frame.header.type != MessageType::kHello &&
+      dest != address::kStation && dest != source_address_ && dest != address::kBroadcast) {
+    // (A Hello says whom it is for by its station id.)
+    ++statistics_.counters().for_other_stations;  // the robot talking to the station that owns it
+    return;
+  }
   NodeStats* node = statistics_.on_frame(frame, now_ms);
   if (node == nullptr) return;
   if (frame.header.source == address::kBridge)
@@ -300,6 +315,12 @@ void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
         deframer_.sequences().reset(frame.header.source);
         robot_.forget_source();
       }
+      if (source_address_ != address::kStation && frame.header.destination == address::kStation) {
+        // The robot's heartbeat to no session: it restarted or our silence freed it. Take it again.
+        source_address_ = address::kStation;
+        begin_handshake(now_ms);
+        return;
+      }
       statistics_.note_echo(node, hb->last_seen_sequence, now_ms);
       return;
     }
@@ -362,15 +383,32 @@ void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
 }
 
 void StationLink::on_robot_hello(const FrameView& frame, const Hello& h, std::uint64_t now_ms) {
-  const Handshake::RobotHello kind = handshake_.on_robot_hello(now_ms);
-  if (kind == Handshake::RobotHello::kAnswer) return;
-  deframer_.sequences().reset(frame.header.source);
-  if (kind == Handshake::RobotHello::kRestart) {
+  if (h.station_id != 0 && h.station_id != config_.station_id) return;  // an answer to another station
+  if (h.station_id == 0) {
+    // The robot's boot Hello, for nobody: before the handshake our next Hello gets the answer; after
+    // it the robot restarted and owns nobody: take it again.
+    if (!handshake_.done()) return;
+    deframer_.sequences().reset(frame.header.source);
     report(events::RobotRestarted{h.robot_id, false, 0, 0});
     handshake_.forget_uptime();  // told once: its next Heartbeat sets a new reference
     robot_.forget_source();
+    source_address_ = address::kStation;
+    begin_handshake(now_ms);
     return;
   }
+  if (h.session_address == 0) {
+    // Refused: another station owns the robot. Hello again (its silence frees the robot).
+    ++statistics_.counters().ownership_refusals;
+    if (!refusal_told_) {
+      refusal_told_ = true;
+      set_link_state(LinkState::kHandshaking, owned_by_another());
+    }
+    return;
+  }
+  source_address_ = h.session_address;
+  const Handshake::RobotHello kind = handshake_.on_robot_hello(now_ms);
+  if (kind != Handshake::RobotHello::kCompletes) return;  // a late answer to one of our Hellos
+  deframer_.sequences().reset(frame.header.source);
   statistics_.note_rtt(statistics_.counters().robot, handshake_.last_hello_ms(), now_ms);
   const bool after_reopen = handshake_.take_after_reopen();
   set_link_state(LinkState::kUp,
@@ -477,6 +515,7 @@ void StationLink::tick(std::uint64_t now_ms) {
       std::string why = "no Hello from robot " + std::to_string(config_.robot_id) + " within " +
                         detail::g(config_.handshake_timeout_ms / 1000.0) + " s (" + transport_ + ")";
       if (deframer_.counters().bad_version > 0) why += "; " + version_mismatch();
+      if (stats().ownership_refusals > 0) why = owned_by_another();
       report(events::HandshakeFailed{why});
     }
     if (handshake_.hello_due(now_ms)) send_hello(now_ms);

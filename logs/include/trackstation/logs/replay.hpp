@@ -57,6 +57,9 @@ struct ReplayFrames {
   std::vector<ReplayFrame> frames;  ///< in log order (recorded) or by telemetry log_time
   FrameSource source = FrameSource::kRecorded;
   std::uint8_t robot_id = 0;  ///< the robot whose frames the Session decodes (first robot source seen)
+  /// The station id of the run (from the robot's first Hello answer that names one; 0 if none): the
+  /// replay's Session takes it, so that the recorded answer gives it the run's session address.
+  std::uint32_t station_id = 0;
 };
 /// The frames to replay for `contents` (see the header comment). Synthesized telemetry: t_ms =
 /// round(t * 1000), flags = the record's flags, else running | wheel saturated (simulate's

@@ -15,6 +15,7 @@
 
 #include "trackstation/core/kinematics.hpp"
 #include "trackstation/core/robot_profile.hpp"
+#include "trackstation/firmware/robot_app.hpp"
 #include "trackstation/link/messages.hpp"
 
 namespace ts::firmware::host {
@@ -75,6 +76,8 @@ class HostSystem {
   core::Pose odometry_pose() const;
   /// The robot application's run state (what its Status reports).
   link::RobotState robot_state() const;
+  /// The robot application (its counters, its owner).
+  const robot::RobotApp& robot() const;
   HostCounters counters() const;
   /// Changes the radio's fault knobs from now on (e.g. a radio blackout in a test).
   void set_radio_faults(const RadioFaults& faults);

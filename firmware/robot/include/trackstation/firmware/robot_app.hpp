@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "trackstation/core/kinematics.hpp"
@@ -40,6 +41,10 @@ inline constexpr std::uint32_t kOdometryPeriodMs = 10;
 /// Below this measured rim speed [m/s] on both wheels a stopping robot counts as at rest.
 inline constexpr float kRestSpeedMps = 0.001f;
 
+/// The owner's silence [ms] after which a robot that is not running is free again (docs/protocol.md
+/// "Ownership"); while running, the failsafe stops it first and frees it once at rest.
+inline constexpr std::uint32_t kOwnerReleaseMs = 3000;
+
 /// What the firmware knows about its robot (from the robot profile, built in).
 struct RobotConfig {
   core::DriveGeometry geometry;             ///< L and r [m]
@@ -57,6 +62,8 @@ struct RobotCounters {
   std::uint32_t frames_rejected = 0;   ///< radio payloads that fail the frame check (CRC, length, version)
   std::uint32_t frames_ignored = 0;    ///< other destination or unknown type
   std::uint32_t frames_malformed = 0;  ///< a payload of the wrong length or out of range: dropped
+  std::uint32_t frames_refused = 0;    ///< from a station that does not own the robot: dropped
+  std::uint32_t hellos_refused = 0;    ///< a Hello from another station while owned: answered "refused"
   std::uint32_t frames_sent = 0;
   std::uint32_t send_failures = 0;  ///< refused by the radio (TX FIFO full)
   std::uint32_t control_samples = 0;
@@ -84,6 +91,11 @@ class RobotApp {
   float left_setpoint_radps() const { return setpoint_left_; }
   float right_setpoint_radps() const { return setpoint_right_; }
   std::uint8_t address() const { return link::address::robot(config_.robot_id); }
+  /// The owning station's session address; nullopt while unowned.
+  std::optional<std::uint8_t> owner_address() const {
+    if (owner_id_ == 0) return std::nullopt;
+    return owner_address_;
+  }
 
   /// Whether parameters are acceptable for this robot (SetParameters is refused otherwise).
   bool valid(const link::ParameterValues& p) const;
@@ -91,6 +103,12 @@ class RobotApp {
  private:
   void on_frame(const link::FrameView& frame, std::uint32_t now_ms);
   void on_start(const link::StartRun& start, std::uint32_t now_ms);
+  void on_hello(const link::Hello& hello, std::uint8_t from, std::uint32_t now_ms);
+  /// Frees the robot when its owner has been silent long enough (kOwnerReleaseMs; at once once at
+  /// rest after a failsafe stop).
+  void check_owner(std::uint32_t now_ms);
+  /// Where the robot's own frames go: the owner, or address::kStation while unowned.
+  std::uint8_t station_address() const { return owner_id_ != 0 ? owner_address_ : link::address::kStation; }
   /// Reads the encoders and integrates their counts since the last read into the odometry.
   void update_odometry(std::uint32_t now_ms);
   /// Acts on a motor fault (motor_fault: the driver reports one, not yet acted on), a lost heartbeat
@@ -101,7 +119,7 @@ class RobotApp {
   void send_telemetry(const link::TelemetrySample& sample);
   void transition(link::RobotState next, std::uint16_t faults);
   void report_status(std::uint16_t extra_faults);
-  void send_hello(std::uint8_t destination);
+  void send_hello(std::uint8_t destination, std::uint32_t station_id = 0, std::uint8_t session_address = 0);
   void set_setpoints(float left_radps, float right_radps);
   /// Starts the ramp of the setpoints to rest within the acceleration limit.
   void begin_stop(std::uint8_t stopping_flags);
@@ -126,6 +144,13 @@ class RobotApp {
   std::uint8_t sequence_ = 0;
   std::uint8_t last_station_sequence_ = 0;
   bool said_hello_ = false;
+
+  // Ownership: the station with owner_id_ (0: none) at owner_address_, last heard at owner_heard_ms_.
+  std::uint32_t owner_id_ = 0;
+  std::uint32_t previous_owner_id_ = 0;  // whose trajectory is held
+  std::uint8_t owner_address_ = 0;
+  std::uint8_t next_session_address_ = link::address::kSessionFirst;
+  std::uint32_t owner_heard_ms_ = 0;
   std::uint32_t last_heartbeat_sent_ms_ = 0;
 
   // Encoders.

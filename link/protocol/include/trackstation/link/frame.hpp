@@ -38,6 +38,9 @@ inline constexpr std::size_t kMaxWireFrameSize = kMaxEncodedFrameSize + 1;
 namespace address {
 inline constexpr std::uint8_t kStation = 0x00;
 inline constexpr std::uint8_t kBridge = 0x01;
+/// Session addresses the robot assigns to the station that owns it (docs/protocol.md "Ownership").
+inline constexpr std::uint8_t kSessionFirst = 0x02;
+inline constexpr std::uint8_t kSessionLast = 0x0F;
 inline constexpr std::uint8_t kRobotBase = 0x10;
 inline constexpr std::uint8_t kBroadcast = 0xFF;
 constexpr std::uint8_t robot(std::uint8_t n) {

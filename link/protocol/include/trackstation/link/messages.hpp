@@ -14,16 +14,24 @@
 
 namespace ts::link {
 
-/// Hello: sent by each end when it starts or (re)connects, and in answer to a Hello.
+/// Hello: sent by each end when it starts or (re)connects, and in answer to a Hello. A station's Hello
+/// asks for the robot (docs/protocol.md "Ownership"); the robot's answer names the station it is for
+/// and the session address it assigned, or 0 when another station owns the robot.
 struct Hello {
   static constexpr MessageType kType = MessageType::kHello;
-  static constexpr std::size_t kPayloadSize = 9;
+  static constexpr std::size_t kPayloadSize = 14;
   std::uint8_t protocol_version = kProtocolVersion;  ///< +0 u8, the sender's protocol version
   std::uint8_t firmware_major = 0;                   ///< +1 u8
   std::uint8_t firmware_minor = 0;                   ///< +2 u8
   std::uint8_t firmware_patch = 0;                   ///< +3 u8
   std::uint32_t capabilities = 0;                    ///< +4 u32 bitmask of Capability, other bits 0
   std::uint8_t robot_id = 0;                         ///< +8 u8 N of address 0x10+N (0 from station/bridge)
+  /// +9 u32: a station's random id (non-zero); in the robot's answer the id of the station asking;
+  /// 0 in the robot's boot Hello and from the bridge.
+  std::uint32_t station_id = 0;
+  /// +13 u8, robot's answer only: the source address assigned to station_id (address::kSessionFirst..
+  /// kSessionLast), or 0: refused, another station owns the robot. 0 otherwise.
+  std::uint8_t session_address = 0;
   std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
   static std::optional<Hello> decode(std::span<const std::uint8_t> in);
   friend bool operator==(const Hello&, const Hello&) = default;

@@ -13,7 +13,10 @@
 namespace ts::link::station {
 
 struct StationLinkConfig {
-  std::uint8_t robot_id = 0;                  ///< robot N at address 0x10 + N
+  std::uint8_t robot_id = 0;  ///< robot N at address 0x10 + N
+  /// This station's random id, non-zero, in its Hello: the robot gives its session address to it
+  /// (docs/protocol.md "Ownership"). Session draws one when it is 0.
+  std::uint32_t station_id = 0;
   double heartbeat_hz = 5.0;                  ///< >= 2 Hz (the robot's failsafe is 0.5 s)
   std::uint32_t handshake_timeout_ms = 3000;  ///< from start() (or a reopen) to the robot's Hello
   std::uint32_t hello_retry_ms = 500;
@@ -68,6 +71,8 @@ struct SessionStats {
   double rx_bytes_per_s = 0, rx_frames_per_s = 0, tx_bytes_per_s = 0;
   NodeStats bridge, robot;
   std::uint64_t other_frames = 0;            ///< from neither the bridge nor our robot
+  std::uint64_t for_other_stations = 0;      ///< robot frames to another station's session address
+  std::uint64_t ownership_refusals = 0;      ///< robot Hellos refusing us: another station owns it
   std::optional<LinkStats> bridge_reported;  ///< the bridge's own LinkStats (last received)
   std::uint64_t telemetry_samples = 0;       ///< paired samples emitted
   std::uint64_t telemetry_unpaired = 0;      ///< halves whose partner never came

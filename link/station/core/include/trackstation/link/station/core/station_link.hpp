@@ -98,6 +98,9 @@ class StationLink {
   bool robot_stopping(std::uint64_t now_ms) const { return robot_.stopping(now_ms); }
   const StationLinkConfig& config() const { return config_; }
   const UploadSender* uploader() const { return upload_.sender(); }
+  /// The source address of every frame sent: the session address the robot assigned in its answer to
+  /// our Hello, address::kStation before that.
+  std::uint8_t source_address() const { return source_address_; }
 
  private:
   void report(LinkEvent e) { sink_(e); }
@@ -122,6 +125,7 @@ class StationLink {
   void maybe_report_recovery(bool timed_out);
   void pump_upload(std::uint64_t now_ms);
   std::string version_mismatch() const;
+  std::string owned_by_another() const;
 
   StationLinkConfig config_;
   Sink sink_;
@@ -138,6 +142,8 @@ class StationLink {
 
   bool started_ = false;
   bool open_ = false;
+  std::uint8_t source_address_ = address::kStation;
+  bool refusal_told_ = false;  // "owned by another station" told in this handshake
   LinkState link_state_ = LinkState::kClosed;
   std::uint8_t tx_sequence_ = 0;
   std::uint8_t last_rx_robot_sequence_ = 0;
