@@ -51,7 +51,7 @@ TEST(Frame, EncodesHeaderPayloadCrcThenDelimiter) {
   const auto n = encode_raw_frame(h, payload, raw);
   ASSERT_TRUE(n.has_value());
   EXPECT_EQ(*n, kMinFrameSize + 3);
-  EXPECT_EQ(raw[0], 1);
+  EXPECT_EQ(raw[0], 2);  // the protocol version
   EXPECT_EQ(raw[1], 0x30);
   EXPECT_EQ(raw[2], 0x12);
   EXPECT_EQ(raw[3], 0x00);
@@ -185,11 +185,11 @@ TEST(Deframer, LargestFrameFitsTheBuffer) {
 TEST(Deframer, WrongVersionIsCountedNotDelivered) {
   Deframer d;
   Header h;
-  h.version = 2;
+  h.version = 1;  // a version 1 peer
   EXPECT_EQ(d.last_bad_version(), 0u);
   EXPECT_TRUE(feed(d, frame_of(h, {0x01})).empty());
   EXPECT_EQ(d.counters().bad_version, 1u);
-  EXPECT_EQ(d.last_bad_version(), 2u);  // the protocol the sender speaks, for the station to name
+  EXPECT_EQ(d.last_bad_version(), 1u);  // the protocol the sender speaks, for the station to name
   h.version = 7;
   EXPECT_TRUE(feed(d, frame_of(h, {0x01})).empty());
   EXPECT_EQ(d.last_bad_version(), 7u);

@@ -201,7 +201,7 @@ TEST_F(SessionTest, FramesOfAnotherProtocolVersionAreToldAndNamedWhenTheHandshak
   ASSERT_EQ(events.filter("protocol version").size(), 1) << events.join("\n").toStdString();
   EXPECT_TRUE(events.filter("protocol version")
                   .front()
-                  .contains(QStringLiteral("in protocol version %1 dropped: this station speaks version %2")
+                  .contains(QStringLiteral("robot speaks protocol %1, station %2: ")
                                 .arg(kProtocolVersion + 1)
                                 .arg(kProtocolVersion)))
       << events.join("\n").toStdString();

@@ -42,7 +42,7 @@ TEST(StationLink, HandshakeSaysHelloToAllAndCompletesOnTheRobotsHello) {
   ASSERT_GE(h.events.size(), 3u);
   EXPECT_TRUE(std::holds_alternative<events::LinkStateChanged>(h.events[h.events.size() - 2]));
   EXPECT_TRUE(std::holds_alternative<events::HandshakeDone>(h.events.back()));
-  EXPECT_EQ(h.lines().back(), "link up: robot 0 said Hello (protocol 1, firmware 1.0.0)");
+  EXPECT_EQ(h.lines().back(), "link up: robot 0 said Hello (protocol 2, firmware 1.0.0)");
   sent = h.take_sent();
   ASSERT_EQ(sent.size(), 1u);
   EXPECT_TRUE(sent[0].as<Heartbeat>());
@@ -306,6 +306,23 @@ TEST(StationLink, AnUploadTheRobotRefusesSaysWhy) {
   EXPECT_FALSE(h.link.upload({}, 100, h.now));
 }
 
+TEST(StationLink, AVersion1RobotIsNamedWithBothVersions) {
+  Harness h;
+  h.start();
+  // A version 1 robot's Hello: 9 bytes after a version 1 header.
+  const std::array<std::uint8_t, 9> v1_hello{1, 1, 0, 0, 0x03, 0, 0, 0, 0};
+  const Header v1{1, MessageType::kHello, kRobot, address::kStation, 0};
+  std::array<std::uint8_t, kMaxWireFrameSize> wire{};
+  const auto n = encode_frame(v1, v1_hello, wire);
+  ASSERT_TRUE(n);
+  h.feed(std::vector<std::uint8_t>(wire.begin(), wire.begin() + static_cast<std::ptrdiff_t>(*n)));
+  const auto told = h.of<events::VersionMismatch>();
+  ASSERT_EQ(told.size(), 1u);
+  EXPECT_EQ(told[0].text.rfind("robot speaks protocol 1, station 2: ", 0), 0u) << told[0].text;
+  EXPECT_EQ(h.link.stats().rx.bad_version, 1u);
+  EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+}
+
 TEST(StationLink, AFrameOfAnotherProtocolVersionIsToldOnce) {
   Harness h;
   h.start();
@@ -321,13 +338,14 @@ TEST(StationLink, AFrameOfAnotherProtocolVersionIsToldOnce) {
   h.feed(frame);
   const auto told = h.of<events::VersionMismatch>();
   ASSERT_EQ(told.size(), 1u);
-  EXPECT_EQ(told[0].text, "1 frame(s) in protocol version " + std::to_string(kProtocolVersion + 1) +
-                              " dropped: this station speaks version " + std::to_string(kProtocolVersion) +
-                              " (the firmware and the station are from different releases)");
+  EXPECT_EQ(told[0].text, "robot speaks protocol " + std::to_string(kProtocolVersion + 1) + ", station " +
+                              std::to_string(kProtocolVersion) + ": 1 frame(s) in protocol version " +
+                              std::to_string(kProtocolVersion + 1) +
+                              " dropped (the firmware and the station are from different releases)");
   h.run_for(3100);
   const auto failed = h.of<events::HandshakeFailed>();
   ASSERT_EQ(failed.size(), 1u);
-  EXPECT_NE(failed[0].reason.find("; 2 frame(s) in protocol version"), std::string::npos) << failed[0].reason;
+  EXPECT_NE(failed[0].reason.find(": 2 frame(s) in protocol version"), std::string::npos) << failed[0].reason;
 }
 
 TEST(StationLink, FaultsAreNamed) {

@@ -225,9 +225,10 @@ std::string StationLink::owned_by_another() const {
 }
 
 std::string StationLink::version_mismatch() const {
-  return std::to_string(deframer_.counters().bad_version) + " frame(s) in protocol version " +
-         std::to_string(deframer_.last_bad_version()) + " dropped: this station speaks version " +
-         std::to_string(kProtocolVersion) + " (the firmware and the station are from different releases)";
+  return "robot speaks protocol " + std::to_string(deframer_.last_bad_version()) + ", station " +
+         std::to_string(kProtocolVersion) + ": " + std::to_string(deframer_.counters().bad_version) +
+         " frame(s) in protocol version " + std::to_string(deframer_.last_bad_version()) +
+         " dropped (the firmware and the station are from different releases)";
 }
 
 void StationLink::on_frame(const FrameView& frame, std::uint64_t now_ms) {

@@ -20,7 +20,8 @@
 
 namespace ts::link {
 
-inline constexpr std::uint8_t kProtocolVersion = 1;
+/// Version 2: Hello carries the station id and the session address (ownership).
+inline constexpr std::uint8_t kProtocolVersion = 2;
 inline constexpr std::size_t kHeaderSize = 5;
 inline constexpr std::size_t kCrcSize = 4;
 inline constexpr std::size_t kMinFrameSize = kHeaderSize + kCrcSize;  // empty payload
