@@ -27,6 +27,7 @@ add_subdirectory(ui)        # Qt Widgets: plots (QCustomPlot)
 add_subdirectory(app)       # the trackstation executable
 # The Cortex-M4F firmware images (firmware/cross with the ARM toolchain, when installed; issue 6).
 include(firmware/cross/superbuild.cmake)
+add_subdirectory(packaging)  # cmake --install, the desktop entry, icons, metainfo, man pages, cpack -G DEB
 
 if(TS_BUILD_TESTS)
   enable_testing()

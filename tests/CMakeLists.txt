@@ -10,6 +10,7 @@ add_subdirectory(logs)
 add_subdirectory(ui)
 add_subdirectory(app)
 add_subdirectory(firmware_emulated)  # the firmware in QEMU (mps2-an386) over a pty; the cycle budget
+add_subdirectory(install)  # cmake --install into a DESTDIR, the installed executables run from elsewhere
 # GUI (issue 5): plots, designer, main window; each directory appears with its part.
 foreach(dir ui_plots ui_designer gui)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -5,3 +5,4 @@ add_executable(trackstation-robot-sim
 )
 target_link_libraries(trackstation-robot-sim PRIVATE ts::fw_host ts::core ts::formats Qt6::Core)
 ts_set_warnings(trackstation-robot-sim)
+target_compile_definitions(trackstation-robot-sim PRIVATE TS_VERSION="${PROJECT_VERSION}")

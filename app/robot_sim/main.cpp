@@ -28,6 +28,10 @@
 #include "trackstation/formats/errors.hpp"
 #include "trackstation/formats/profile_file.hpp"
 
+#ifndef TS_VERSION
+#define TS_VERSION "0.0.0"
+#endif
+
 namespace {
 
 using ts::robot_sim::Pty;
@@ -89,6 +93,7 @@ Options parse(const QStringList& arguments) {
   QCommandLineParser p;
   p.setApplicationDescription("The robot and bridge firmware on the host backend behind a pseudo-terminal.");
   p.addHelpOption();
+  p.addVersionOption();
   p.addOptions({
       {"link", "Make a symlink PATH to the pty's slave (removed on exit).", "PATH"},
       {"speed", "Run N times faster than real time on the simulator's clock (default 1).", "N"},
@@ -112,8 +117,12 @@ Options parse(const QStringList& arguments) {
        "S"},
   });
   if (!p.parse(arguments)) throw BadOption{p.errorText().toStdString()};
-  if (p.isSet("help")) {
+  if (p.isSet("help") || p.isSet("help-all")) {  // no Qt options of interest: --help-all is --help
     std::fputs(p.helpText().toStdString().c_str(), stdout);
+    std::exit(0);
+  }
+  if (p.isSet("version")) {
+    std::printf("trackstation-robot-sim %s\n", TS_VERSION);
     std::exit(0);
   }
   if (!p.positionalArguments().isEmpty())
@@ -302,6 +311,8 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   QCoreApplication app(argc, argv);
+  QCoreApplication::setApplicationName("trackstation-robot-sim");
+  QCoreApplication::setApplicationVersion(TS_VERSION);
   Options options;
   try {
     options = parse(QCoreApplication::arguments());

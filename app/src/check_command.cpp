@@ -39,7 +39,7 @@ CheckSettings parse_settings(const QStringList& arguments) {
                        : "expected one TRAJECTORY, got " + std::to_string(positional.size()));
   }
   CheckSettings s;
-  s.trajectory_path = positional.front();
+  s.trajectory_path = resolve_input(positional.front(), QStringLiteral("trajectories"));
   if (parser.isSet("profile")) s.profile_path = parser.value("profile");
   if (parser.isSet("ts")) s.ts_s = parse_positive("ts", parser.value("ts"));
   s.gains = parse_gains("gains", parser.value("gains"));
@@ -113,10 +113,12 @@ void add_check_options(QCommandLineParser& parser) {
   parser.setApplicationDescription(
       "Validates a trajectory file and checks its feedforward against a robot's wheel speed and acceleration "
       "limits.\nExit code 0: feasible, 1: a limit is exceeded, 2: the file or an option is invalid.");
-  parser.addPositionalArgument("TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md).");
+  parser.addPositionalArgument(
+      "TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md), or a bundled one by name (paper_square).");
   parser.addHelpOption();
   parser.addOptions({
-      {"profile", "Robot profile (JSON). Default: the built-in paper robot.", "FILE"},
+      {"profile", "Robot profile (JSON), or a bundled one by name. Default: the built-in paper robot.",
+       "FILE"},
       {"ts", "Sample time [s]. Default: the file's sample_time_s, else 0.1.", "SECONDS"},
       {"gains", "Gains for the design report: fixed:K1,K2,K3 or scheduled:ZETA,G. Default fixed:0.8,3.0,0.8.",
        "MODE", kDefaultGains},

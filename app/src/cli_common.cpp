@@ -13,6 +13,10 @@
 
 #include "trackstation/formats/profile_file.hpp"
 
+#ifndef TS_DATA_DIR_FROM_BINDIR
+#define TS_DATA_DIR_FROM_BINDIR "../share/trackstation"
+#endif
+
 namespace ts::app {
 namespace {
 
@@ -176,8 +180,26 @@ void require_file(const QString& what, const QString& path) {
   if (!info.isFile()) throw CliError(where + ": not a regular file");
 }
 
-core::RobotProfile load_profile_option(const QString& path) {
-  if (path.isEmpty()) return core::RobotProfile{};
+QString bundled_data_dir() {
+  // The build system passes DATADIR/trackstation relative to BINDIR (GNUInstallDirs; packaging/).
+  return QDir::cleanPath(QCoreApplication::applicationDirPath() +
+                         QStringLiteral("/" TS_DATA_DIR_FROM_BINDIR));
+}
+
+QString resolve_input(const QString& path, const QString& subdir) {
+  if (path.isEmpty() || path.contains(QLatin1Char('/')) || QFileInfo::exists(path)) return path;
+  const QDir dir(bundled_data_dir() + QLatin1Char('/') + subdir);
+  QStringList candidates{dir.filePath(path)};
+  if (QFileInfo(path).suffix().isEmpty()) candidates << dir.filePath(path + QStringLiteral(".json"));
+  for (const QString& candidate : candidates) {
+    if (QFileInfo(candidate).isFile()) return candidate;
+  }
+  return path;
+}
+
+core::RobotProfile load_profile_option(const QString& given) {
+  if (given.isEmpty()) return core::RobotProfile{};
+  const QString path = resolve_input(given, QStringLiteral("profiles"));
   require_file("--profile", path);
   return formats::load_profile_file(path.toStdString());
 }

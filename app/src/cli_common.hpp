@@ -98,8 +98,18 @@ std::string format_human(double value, int digits = 4);
 /// An input file must exist and be a regular file: CliError "WHAT: PATH: no such file" otherwise
 /// ("PATH: no such file" when `what` is empty: a positional argument).
 void require_file(const QString& what, const QString& path);
-/// --profile FILE: the built-in paper robot when `path` is empty, else the file (require_file, then
-/// formats::load_profile_file, whose errors name the file and the JSON path).
+/// The bundled example files (trajectories/, profiles/): DATADIR/trackstation found from the
+/// executable's directory (BINDIR/../share/trackstation when installed, build/share/trackstation in a
+/// build tree, which mirrors the installed layout). Never the source tree. docs/install.md.
+QString bundled_data_dir();
+/// An input file named on the command line: `path` itself when it exists or has a directory part;
+/// else the bundled file `bundled_data_dir()/SUBDIR/path` (".json" appended when `path` has no
+/// suffix) when there is one, so `paper_square` names the bundled trajectory from any directory;
+/// else `path` (require_file then says it does not exist). `subdir`: "trajectories" or "profiles".
+QString resolve_input(const QString& path, const QString& subdir);
+/// --profile FILE: the built-in paper robot when `path` is empty, else the file or the bundled profile
+/// of that name (resolve_input, require_file, then formats::load_profile_file, whose errors name the
+/// file and the JSON path).
 core::RobotProfile load_profile_option(const QString& path);
 /// A trajectory read from `path` must have samples: CliError "PATH: the trajectory has no samples".
 void require_samples(const core::Trajectory& trajectory, const QString& path);

@@ -149,14 +149,18 @@ std::string describe_scenarios(const std::vector<core::ScenarioChoice>& scenario
 }
 
 void add_experiment_options(QCommandLineParser& parser) {
-  parser.addPositionalArgument("TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md).");
+  parser.addPositionalArgument(
+      "TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md), or a bundled one by name (paper_square).");
   parser.addOptions({
       {"plant", "Simulated plant: robot (wheel-level, odometry; default) or ideal (Eq. 6).", "robot|ideal",
        "robot"},
       {"integrator", "Ideal plant only: exact (arc) or euler integration of Eq. 6. Default exact.",
        "exact|euler", "exact"},
       {"seed", "Seed of the robot plant's noise (the same for every run). Default 1.", "N", "1"},
-      {"profile", "Robot profile (JSON, docs/robot-profile.md). Default: the built-in paper robot.", "FILE"},
+      {"profile",
+       "Robot profile (JSON, docs/robot-profile.md), or a bundled one by name. Default: the built-in paper "
+       "robot.",
+       "FILE"},
       {"ts", "Control sample time [s]. Default: the file's sample_time_s, else 0.1.", "SECONDS"},
       {"initial",
        "Robot start pose [m, m, rad]. Default: the file's robot_initial, else the first reference pose.",
@@ -189,7 +193,7 @@ core::ExperimentSetup parse_experiment(const QCommandLineParser& parser, QString
   std::optional<core::Pose> initial;
   if (parser.isSet("initial")) initial = parse_pose("initial", parser.value("initial"));
   if (parser.isSet("profile")) setup.profile = load_profile_option(parser.value("profile"));
-  *trajectory_path = positional.front();
+  *trajectory_path = resolve_input(positional.front(), QStringLiteral("trajectories"));
   require_file("TRAJECTORY", *trajectory_path);
   setup.trajectory = formats::load_trajectory_file(trajectory_path->toStdString(), ts_s).trajectory;
   require_samples(setup.trajectory, *trajectory_path);

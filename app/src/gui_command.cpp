@@ -55,7 +55,7 @@ GuiSettings parse_gui(const QStringList& arguments) {
   if (parser.isSet("baud")) s.baud = parse_baud(parser.value("baud"));
   if (parser.isSet("speed")) s.speed = parse_simulated_speed(parser, s.simulated);
   if (parser.isSet("trajectory")) {
-    s.trajectory = parser.value("trajectory");
+    s.trajectory = resolve_input(parser.value("trajectory"), QStringLiteral("trajectories"));
     require_file("--trajectory", s.trajectory);
   }
   s.autostart = parser.isSet("autostart");
@@ -100,7 +100,8 @@ void add_gui_options(QCommandLineParser& parser) {
        "DEVICE"},
       {"baud", "Baud rate for --port. Default: the last one used, else 115200.", "N"},
       {"speed", "--simulated only: N times real time. Default 1.", "N", "1"},
-      {"trajectory", "Load this trajectory file into the designer.", "FILE"},
+      {"trajectory",
+       "Load this trajectory file into the designer (or a bundled one by name, e.g. paper_square).", "FILE"},
       {"autostart", "Upload and start the trajectory once connected."},
       {"screenshot",
        "Save a picture of the window to this PNG: when the run ends (with --autostart), else once the window "

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include <QApplication>
+#include <QIcon>
 #include <QTextStream>
 
 #include "cli_common.hpp"
@@ -17,6 +18,9 @@
 
 #ifndef TS_VERSION
 #define TS_VERSION "0.0.0"
+#endif
+#ifndef TS_APP_ID
+#define TS_APP_ID "io.github.trackstation.TrackStation"
 #endif
 
 namespace {
@@ -138,6 +142,11 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setApplicationName("trackstation");
   QApplication::setApplicationVersion(TS_VERSION);
+  if (window) {
+    // The desktop entry's id (the shell matches the window to it) and its icon from the icon theme.
+    QGuiApplication::setDesktopFileName(QStringLiteral(TS_APP_ID));
+    QApplication::setWindowIcon(QIcon::fromTheme(QStringLiteral(TS_APP_ID)));
+  }
   std::setlocale(LC_NUMERIC, "C");  // QCoreApplication set it from the environment
 
   QStringList args = QApplication::arguments();

@@ -63,7 +63,8 @@ SimulateSettings parse_settings(const QStringList& arguments) {
   if (positional.isEmpty() && !has_reference)
     throw CliError("missing TRAJECTORY (a trajectory JSON file) or --reference FILE.csv");
   s.from_csv = has_reference;
-  s.trajectory_path = has_reference ? parser.value("reference") : positional.front();
+  s.trajectory_path = resolve_input(has_reference ? parser.value("reference") : positional.front(),
+                                    QStringLiteral("trajectories"));
 
   s.plant = parse_choice("plant", parser.value("plant"), {"ideal", "robot"});
   if (parser.isSet("integrator")) {
@@ -230,7 +231,10 @@ void add_simulate_options(QCommandLineParser& parser) {
       "Runs a tracking controller (the paper's by default) in closed loop on a simulated plant and reports "
       "the errors.");
   parser.addPositionalArgument(
-      "TRAJECTORY", "Trajectory file (JSON, docs/file-formats.md). Omit with --reference.", "[TRAJECTORY]");
+      "TRAJECTORY",
+      "Trajectory file (JSON, docs/file-formats.md), or a bundled one by name (paper_square). Omit with "
+      "--reference.",
+      "[TRAJECTORY]");
   parser.addHelpOption();
   add_controller_options(parser);
   add_scenario_option(parser);
@@ -244,7 +248,10 @@ void add_simulate_options(QCommandLineParser& parser) {
        "Robot start pose [m, m, rad]. Default: the file's robot_initial, else the reference's first pose.",
        "X,Y,THETA"},
       {"reference", "Sampled reference table (CSV t,x,y[,dx,dy,ddx,ddy]) instead of TRAJECTORY.", "FILE.csv"},
-      {"profile", "Robot profile (JSON, docs/robot-profile.md). Default: the built-in paper robot.", "FILE"},
+      {"profile",
+       "Robot profile (JSON, docs/robot-profile.md), or a bundled one by name. Default: the built-in paper "
+       "robot.",
+       "FILE"},
       {"seed", "Seed of the robot plant's noise. Default 1.", "N", "1"},
       {"csv", "Write one row per control sample to this CSV file.", "OUT.csv"},
       {"metrics", "Write run and per-segment metrics to this JSON file.", "OUT.json"},

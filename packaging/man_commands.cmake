@@ -1,0 +1,41 @@
+# Writes help2man's include file with one subsection per trackstation command: the command's own
+# `trackstation help COMMAND` text, so the man page lists every command's options from --help.
+# cmake -DEXE=path/to/trackstation -DOUT=commands.h2m -P man_commands.cmake
+cmake_minimum_required(VERSION 3.25)
+execute_process(COMMAND "${EXE}" --help OUTPUT_VARIABLE general RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${EXE} --help: exit code ${rc}")
+endif()
+# The command list: the lines "  NAME  summary" after "Commands:" up to the blank line.
+string(REGEX MATCH "\nCommands:\n(.*)" tail "${general}")
+string(REGEX REPLACE "\n\n.*" "" listing "${CMAKE_MATCH_1}")
+string(REGEX MATCHALL "(^|\n)  [a-z][a-z-]*" names "${listing}")
+if(NOT names)
+  message(FATAL_ERROR "${EXE} --help: no \"Commands:\" list")
+endif()
+
+# Verbatim text for roff: backslashes, minus signs, and control characters at a line's start.
+function(roff_verbatim text out)
+  string(REPLACE "\\" "\\e" text "${text}")
+  string(REPLACE "-" "\\-" text "${text}")
+  string(REGEX REPLACE "(^|\n)([.'])" "\\1\\\\&\\2" text "${text}")
+  set(${out} "${text}" PARENT_SCOPE)
+endfunction()
+
+set(body "[COMMANDS]\nEach command's options, as \\fBtrackstation help\\fR COMMAND prints them.\n")
+foreach(entry IN LISTS names)
+  string(STRIP "${entry}" name)
+  if(name STREQUAL "help")
+    continue()
+  endif()
+  execute_process(COMMAND "${EXE}" help "${name}" OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${EXE} help ${name}: exit code ${rc}")
+  endif()
+  string(STRIP "${text}" text)
+  roff_verbatim("${text}" text)
+  string(APPEND body ".SS \"trackstation ${name}\"\n.nf\n${text}\n.fi\n")
+endforeach()
+file(WRITE "${OUT}.tmp" "${body}")
+file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUT}.tmp")
