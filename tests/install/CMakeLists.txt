@@ -18,7 +18,7 @@ add_test(NAME install_destdir_runs
 add_test(NAME install_debian_package
          COMMAND "${CMAKE_COMMAND}" ${ts_install_args} "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/deb"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/debian_package_test.cmake")
-set_tests_properties(install_destdir_runs install_debian_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(install_destdir_runs install_debian_package PROPERTIES TIMEOUT 600)
 add_test(NAME install_build_tree_bundled_names
          COMMAND "${CMAKE_COMMAND}" "-DEXE=$<TARGET_FILE:trackstation>"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/bundled_names_test.cmake")

@@ -83,7 +83,12 @@ if(NOT plots)
   message(FATAL_ERROR "simulate --plots wrote no PNG into ${cwd}/plots")
 endif()
 
-# The desktop entry's command line, scripted: the window on the simulated robot with the paper square.
+# The desktop entry names the installed icon; its command line, scripted: the window on the simulated
+# robot with the paper square.
+file(STRINGS "${prefix}/share/applications/${APP_ID}.desktop" icon_line REGEX "^Icon=")
+if(NOT icon_line STREQUAL "Icon=${APP_ID}")
+  message(FATAL_ERROR "the desktop entry's '${icon_line}' is not the installed icon ${APP_ID}")
+endif()
 file(STRINGS "${prefix}/share/applications/${APP_ID}.desktop" exec_line REGEX "^Exec=")
 string(REGEX REPLACE "^Exec=" "" exec_line "${exec_line}")
 separate_arguments(exec UNIX_COMMAND "${exec_line}")
