@@ -23,17 +23,31 @@ if(NOT ts_app_bin_dir)
 endif()
 cmake_path(ABSOLUTE_PATH ts_data_from_bindir BASE_DIRECTORY "${ts_app_bin_dir}" NORMALIZE
            OUTPUT_VARIABLE ts_build_data_dir)
-file(GLOB_RECURSE ts_resources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/resources/*")
-add_custom_command(
-  OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp"
-  COMMAND "${CMAKE_COMMAND}" -E rm -rf "${ts_build_data_dir}"
-  COMMAND "${CMAKE_COMMAND}" -E copy_directory "${PROJECT_SOURCE_DIR}/resources" "${ts_build_data_dir}"
-  COMMAND "${CMAKE_COMMAND}" -E touch "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp"
-  DEPENDS ${ts_resources}
-  COMMENT "Mirroring resources/ into ${ts_build_data_dir}"
-  VERBATIM)
-add_custom_target(ts_bundled_data ALL DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp")
-add_dependencies(trackstation ts_bundled_data)
+cmake_path(IS_PREFIX PROJECT_BINARY_DIR "${ts_build_data_dir}" NORMALIZE ts_mirror_in_build_tree)
+if(ts_mirror_in_build_tree)
+  file(GLOB_RECURSE ts_resources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/resources/*")
+  add_custom_command(
+    OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp"
+    COMMAND "${CMAKE_COMMAND}" -E rm -rf "${ts_build_data_dir}"
+    COMMAND "${CMAKE_COMMAND}" -E copy_directory "${PROJECT_SOURCE_DIR}/resources" "${ts_build_data_dir}"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp"
+    DEPENDS ${ts_resources}
+    COMMENT "Mirroring resources/ into ${ts_build_data_dir}"
+    VERBATIM)
+  add_custom_target(ts_bundled_data ALL DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/bundled-data.stamp")
+  add_dependencies(trackstation ts_bundled_data)
+else()
+  # An absolute BINDIR or DATADIR puts the mirror outside the build tree: then there is none (the build
+  # tree's trackstation takes paths only; the installed one finds its data).
+  message(STATUS "No bundled data in the build tree: ${ts_build_data_dir} is outside ${PROJECT_BINARY_DIR}")
+endif()
+
+# The built tools run at build time (icon rendering, help2man): offscreen, and in a sanitizer build without
+# LeakSanitizer's exit-time check (leaks are the tests' business; scripts/test.sh runs them so too).
+set(ts_tool_env QT_QPA_PLATFORM=offscreen)
+if(TS_SANITIZE)
+  list(APPEND ts_tool_env ASAN_OPTIONS=detect_leaks=0)
+endif()
 
 # --- Desktop entry, icons, AppStream metainfo -------------------------------------------------
 install(FILES "${TS_APP_ID}.desktop" DESTINATION "${CMAKE_INSTALL_DATADIR}/applications")
@@ -52,7 +66,8 @@ foreach(size IN LISTS TS_ICON_SIZES)
   add_custom_command(
     OUTPUT "${png}"
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/icons/${size}x${size}"
-    COMMAND ts_render_icon "${CMAKE_CURRENT_SOURCE_DIR}/${TS_APP_ID}.svg" ${size} "${png}"
+    COMMAND "${CMAKE_COMMAND}" -E env ${ts_tool_env} $<TARGET_FILE:ts_render_icon>
+            "${CMAKE_CURRENT_SOURCE_DIR}/${TS_APP_ID}.svg" ${size} "${png}"
     DEPENDS ts_render_icon "${TS_APP_ID}.svg"
     COMMENT "Rendering the ${size}x${size} icon"
     VERBATIM)
@@ -68,7 +83,7 @@ set(ts_man_dir "${CMAKE_CURRENT_BINARY_DIR}/man")
 add_custom_command(
   OUTPUT "${ts_man_dir}/trackstation-commands.h2m"
   COMMAND "${CMAKE_COMMAND}" -E make_directory "${ts_man_dir}"
-  COMMAND "${CMAKE_COMMAND}" -E env QT_QPA_PLATFORM=offscreen "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:trackstation>
+  COMMAND "${CMAKE_COMMAND}" -E env ${ts_tool_env} "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:trackstation>
           "-DOUT=${ts_man_dir}/trackstation-commands.h2m" -P "${CMAKE_CURRENT_SOURCE_DIR}/man_commands.cmake"
   DEPENDS trackstation man_commands.cmake
   COMMENT "Collecting the trackstation commands' help for the man page"
@@ -83,7 +98,7 @@ function(ts_man_page target name description)
   add_custom_command(
     OUTPUT "${page}.gz"
     COMMAND "${CMAKE_COMMAND}" -E make_directory "${ts_man_dir}"
-    COMMAND "${CMAKE_COMMAND}" -E env QT_QPA_PLATFORM=offscreen "${TS_HELP2MAN}" --no-info --section=1
+    COMMAND "${CMAKE_COMMAND}" -E env ${ts_tool_env} "${TS_HELP2MAN}" --no-info --section=1
             "--name=${description}" "--source=TrackStation ${PROJECT_VERSION}" "--manual=TrackStation" ${includes}
             "--output=${page}" $<TARGET_FILE:${target}>
     COMMAND "${TS_GZIP}" -9 -n -f "${page}"
