@@ -8,6 +8,16 @@
 #   bash scripts/install-deps.sh --list   print the package names, one a line (installs nothing)
 set -euo pipefail
 
+# npm: Debian's package, unless an npm came with the installed nodejs (NodeSource's nodejs bundles it and
+# conflicts with Debian's npm). The same answer before and after the install, so --list is stable.
+npm_package() {
+  if dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
+    echo npm
+  elif ! command -v npm >/dev/null 2>&1; then
+    echo npm
+  fi
+}
+
 PACKAGES=(
   # the host build
   cmake ninja-build g++ ccache pkg-config git
@@ -24,9 +34,9 @@ PACKAGES=(
   # the scripts in scripts/ (cycle budget, driver path pricing, the package check)
   python3
   # installing like a desktop application (packaging/): AppStream check, man pages, the .deb
-  appstream help2man dpkg-dev file
-  # the external MCAP check (tests/logs): node + npm; npm only when node does not bundle it (NodeSource's does)
-  nodejs $(command -v npm >/dev/null 2>&1 || echo npm)
+  appstream help2man dpkg-dev
+  # the external MCAP check (tests/logs): node + npm; the npm package unless node bundles npm (NodeSource's does)
+  nodejs $(npm_package)
 )
 
 if [[ "${1:-}" == "--list" ]]; then
