@@ -4,6 +4,10 @@
 // One thread: a loop that moves the simulator's clock to (wall time since start) x speed in 1 ms
 // steps, copies station bytes into the bridge's UART and the bridge's output back to the pty, and
 // sleeps in poll() for at most 1 ms of wall time.
+//
+// The robot's failsafe timeout is wall time (--failsafe-ms, default 500), handed to the firmware as
+// that many ms x speed of simulated time: the station heartbeats on its wall clock, so at any
+// --speed the heartbeat rate that keeps a real robot running keeps this one running too.
 
 #include <poll.h>
 #include <unistd.h>
@@ -40,6 +44,7 @@ void on_signal(int) {
 struct Options {
   ts::firmware::host::HostSystemConfig system;
   double speed = 1.0;
+  double failsafe_wall_ms = 500;  ///< the robot's heartbeat timeout [ms of wall time]
   std::optional<std::string> link;
   std::optional<double> quit_after_s;
   std::optional<double> unplug_at_s;
@@ -76,6 +81,13 @@ double probability(const QString& option, const QString& text) {
   return v;
 }
 
+/// The firmware's failsafe timeout [simulated ms] that lasts `wall_ms` of wall time at `speed`: at
+/// least 1 ms, at most 2^31 ms (the firmware compares times modulo 2^32).
+std::uint32_t failsafe_sim_ms(double wall_ms, double speed) {
+  const double sim_ms = std::round(wall_ms * speed);
+  return static_cast<std::uint32_t>(std::clamp(sim_ms, 1.0, 2147483648.0));
+}
+
 std::uint64_t unsigned_integer(const QString& option, const QString& text, std::uint64_t max) {
   bool ok = false;
   const qulonglong v = text.toULongLong(&ok);
@@ -98,7 +110,10 @@ Options parse(const QStringList& arguments) {
       {"loss", "Radio frame loss probability, both ways (default 0).", "P"},
       {"corrupt", "Radio byte corruption probability, both ways (default 0).", "P"},
       {"latency-ms", "One-way radio latency [ms] (default 10).", "N"},
-      {"failsafe-ms", "Heartbeat timeout of the robot [ms] (default 500).", "N"},
+      {"failsafe-ms",
+       "Heartbeat timeout of the robot [ms of wall time] (default 500); the firmware gets N x --speed ms of "
+       "simulated time.",
+       "N"},
       {"baud", "The bridge's UART rate, modelled in simulated time (default 115200).", "N"},
       {"quit-after", "Exit after S simulated seconds.", "S"},
       {"unplug-at", "Remove the pty (and the --link symlink) at S simulated seconds.", "S"},
@@ -151,10 +166,11 @@ Options parse(const QStringList& arguments) {
     o.system.radio.latency_ms =
         static_cast<std::uint32_t>(unsigned_integer("latency-ms", p.value("latency-ms"), 60000));
   if (p.isSet("failsafe-ms")) {
-    o.system.failsafe_timeout_ms =
-        static_cast<std::uint32_t>(unsigned_integer("failsafe-ms", p.value("failsafe-ms"), 3600000));
-    if (o.system.failsafe_timeout_ms == 0) throw BadOption{"--failsafe-ms: expected an integer > 0, got '0'"};
+    o.failsafe_wall_ms =
+        static_cast<double>(unsigned_integer("failsafe-ms", p.value("failsafe-ms"), 3600000));
+    if (o.failsafe_wall_ms == 0) throw BadOption{"--failsafe-ms: expected an integer > 0, got '0'"};
   }
+  o.system.failsafe_timeout_ms = failsafe_sim_ms(o.failsafe_wall_ms, o.speed);
   if (p.isSet("baud")) {
     o.system.serial_baud = static_cast<std::uint32_t>(unsigned_integer("baud", p.value("baud"), 100000000));
     if (o.system.serial_baud < 300)

@@ -10,7 +10,6 @@
 #include <optional>
 
 #include <QApplication>
-#include <QScreen>
 #include <QSettings>
 #include <QTextStream>
 #include <QTimer>
@@ -130,12 +129,9 @@ int run_gui(const QStringList& arguments) {
   options.simulated.speed = s.speed;
   // A scripted session does not stop for the crash-log question.
   options.offer_crash_log = !s.autostart && !s.quit_when_done;
+  // The first start's size (the docs' screenshot), as much of it as fits the screen's available area.
+  options.first_start_size = QSize(1600, 1000);
   ui::window::MainWindow window(options);
-  if (!settings->contains(QStringLiteral("window/geometry"))) {
-    const QScreen* screen = QApplication::primaryScreen();
-    const QSize avail = screen ? screen->availableSize() : QSize(1600, 1000);
-    window.resize(std::min(1600, avail.width()), std::min(1000, avail.height()));
-  }
   window.show();
 
   if (!s.trajectory.isEmpty()) {

@@ -5,6 +5,7 @@
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
+#include <QLockFile>
 
 #include "log_json.hpp"
 #include "mcap_format.hpp"
@@ -19,8 +20,28 @@ QString unique_log_path(const QString& dir, const QString& stem, const QDateTime
   }
 }
 
+QString log_lock_path(const QString& log_path) {
+  return log_path + QStringLiteral(".lock");
+}
+
+bool log_is_being_written(const QString& log_path) {
+  QLockFile lock(log_lock_path(log_path));
+  // Only a lock whose process is gone is stale, however old (a run may last hours).
+  lock.setStaleLockTime(0);
+  if (lock.tryLock(0)) {
+    lock.unlock();  // nobody held it (a stale lock file is removed by tryLock)
+    return false;
+  }
+  // Held, unless the lock file names no process at all (cut before its first line was written).
+  qint64 pid = 0;
+  QString host, app;
+  return lock.error() == QLockFile::LockFailedError && lock.getLockInfo(&pid, &host, &app);
+}
+
 struct LogWriter::State {
+  explicit State(const QString& log_path) : lock(log_lock_path(log_path)) {}
   QString path;
+  QLockFile lock;  // held while the log is open (before the file exists, released after it is closed)
   QFile file;
   Clock clock;
   std::uint64_t flush_interval_ms = 200;
@@ -91,13 +112,19 @@ struct LogWriter::State {
 };
 
 LogWriter::LogWriter(const QString& path, Clock clock, std::uint64_t flush_interval_ms)
-    : state_(std::make_unique<State>()) {
+    : state_(std::make_unique<State>(path)) {
   State& s = *state_;
   s.path = path;
   s.clock = std::move(clock);
   s.flush_interval_ms = flush_interval_ms;
   s.file.setFileName(path);
   if (QFileInfo::exists(path)) throw LogError(path.toStdString() + ": exists; a log is never overwritten");
+  s.lock.setStaleLockTime(0);
+  if (!s.lock.tryLock(0)) {
+    throw LogError(path.toStdString() + ": cannot lock " + s.lock.fileName().toStdString() +
+                   (s.lock.error() == QLockFile::LockFailedError ? std::string(": another process holds it")
+                                                                 : std::string(": cannot create it")));
+  }
   if (!s.file.open(QIODevice::WriteOnly | QIODevice::NewOnly))
     throw LogError(path.toStdString() + ": cannot create: " + s.file.errorString().toStdString());
   s.append(std::string(mcap::kMagic.begin(), mcap::kMagic.end()));
@@ -182,6 +209,7 @@ void LogWriter::close() {
   s.flush();
   s.file.close();
   s.closed = true;
+  s.lock.unlock();
 }
 
 std::uint64_t LogWriter::bytes_written() const {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <QDataStream>
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -12,6 +13,9 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QProcess>
+#include <QRect>
+#include <QSettings>
 #include <QTemporaryDir>
 
 #include "trackstation/test_support/test_support.hpp"
@@ -531,4 +535,42 @@ TEST_F(Cli, SweepUsageErrors) {
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.err.contains("bad.json: $.parameters: controller kanayama: parameter kx = -1"))
       << r.err.toStdString();
+}
+
+// Regression (issue 13): on a screen exactly the default window's size (Xvfb 1600x1000, no window
+// manager) `gui` opened its 1600x1000 window at (79, 49), off the screen's right and bottom. The
+// first start fits the screen's available area, frame included. Here: the offscreen platform with
+// one 1600x1000 screen (its windows have a frame of a few pixels); the window's geometry as it
+// saved it at the end.
+TEST_F(Cli, GuiFirstStartFitsAScreenOfTheDefaultSize) {
+  const QString screens = path("screen.json");
+  write_text(screens, R"({ "screens": [ { "name": "screen-1600x1000", "x": 0, "y": 0,
+                       "width": 1600, "height": 1000, "logicalDpi": 96, "logicalBaseDpi": 96, "dpr": 1 } ] })");
+  QProcess gui;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert("QT_QPA_PLATFORM", "offscreen:configfile=" + screens);
+  gui.setProcessEnvironment(env);
+  gui.start(QStringLiteral(TS_TRACKSTATION_EXE),
+            {"gui", "--simulated", "--trajectory", paper_square(), "--screenshot", path("shot.png"),
+             "--quit-when-done", "--settings", path("gui.ini"), "--log-dir", path("logs")});
+  ASSERT_TRUE(gui.waitForFinished(120000));
+  ASSERT_EQ(gui.exitCode(), 0) << gui.readAllStandardError().toStdString();
+  // QWidget::saveGeometry(): magic, version 3.0, frame geometry, normal geometry, screen, maximized,
+  // full screen, screen width, geometry.
+  const QByteArray saved =
+      QSettings(path("gui.ini"), QSettings::IniFormat).value("window/geometry").toByteArray();
+  QDataStream in(saved);
+  in.setVersion(QDataStream::Qt_4_0);
+  quint32 magic = 0;
+  quint16 major = 0, minor = 0;
+  QRect frame, normal;
+  in >> magic >> major >> minor >> frame >> normal;
+  ASSERT_EQ(magic, 0x1D9D0CBu);
+  ASSERT_EQ(major, 3);
+  const QRect screen(0, 0, 1600, 1000);
+  EXPECT_TRUE(screen.contains(frame))
+      << "frame at (" << frame.x() << ", " << frame.y() << ") " << frame.width() << "x" << frame.height();
+  // As large as fits: the frame fills the screen.
+  EXPECT_EQ(frame.size(), screen.size());
+  EXPECT_EQ(QImage(path("shot.png")).size(), normal.size());  // the window itself, without its frame
 }

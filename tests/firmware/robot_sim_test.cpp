@@ -222,8 +222,7 @@ TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
   namespace link = ts::link;
   namespace core = ts::core;
   const std::string path = temp_link("c");
-  Child c = spawn({"--link", path, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "5000",
-                   "--quit-after", "300"});
+  Child c = spawn({"--link", path, "--speed", "20", "--initial", "0,-0.5,0", "--quit-after", "300"});
   ASSERT_TRUE(read_line(c.out, 5000).has_value());
   const int fd = open_port(path);
   ASSERT_GE(fd, 0);
@@ -240,8 +239,7 @@ TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
   const std::uint32_t hash = link::trajectory_hash(100, samples);
 
   // A station on the real clock. Heartbeats every 10 ms of wall time = 200 ms of simulated time at 20x;
-  // the failsafe timeout is 5 s simulated (250 ms of wall time: a busy machine may not schedule this
-  // test for 25 ms, which at 20x would be the default 0.5 s).
+  // the failsafe timeout is the default 0.5 s of wall time (10 s simulated).
   const auto t0 = Clock::now();
   auto now_ms = [&] {
     return static_cast<std::uint32_t>(
@@ -328,6 +326,101 @@ TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
   const double count = 2.0 * M_PI * 0.08 / core::RobotProfile{}.counts_per_wheel_rev();
   EXPECT_LE(dpos, 0.0005 + 2 * count);
   EXPECT_LE(de, 0.0005 + 2 * count / 0.4);
+}
+
+// The robot's failsafe is 0.5 s of wall time at any --speed (issue 13: at 20 x it was 0.5 s of
+// simulated time, 25 ms of wall time, and a station heartbeating at its default 5 Hz was aborted
+// 0.2 s into the run). Heartbeats every 200 ms of wall time (4 s simulated) keep the robot running
+// for a second of wall time; after the last one the robot aborts 0.5 s of wall time later.
+TEST(RobotSim, FailsafeIsHalfASecondOfWallTimeAtSpeed20) {
+  namespace link = ts::link;
+  const std::string path = temp_link("d");
+  Child c = spawn({"--link", path, "--speed", "20", "--quit-after", "600"});
+  ASSERT_TRUE(read_line(c.out, 5000).has_value());
+  const int fd = open_port(path);
+  ASSERT_GE(fd, 0);
+
+  // A straight line of 60 s (3 s of wall time at 20 x), 601 samples at Ts = 0.1 s.
+  std::vector<link::TrajectorySampleWire> samples;
+  for (int k = 0; k <= 600; ++k) samples.push_back({0.01f * static_cast<float>(k), 0.0f, 0.0f, 0.1f, 0.0f});
+  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  const auto t0 = Clock::now();
+  auto now_ms = [&] {
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
+  };
+  std::uint8_t seq = 0;
+  auto send = [&](const auto& msg) {
+    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
+    const auto n = link::encode_message(msg, link::address::kStation, link::address::robot(0), seq++, wire);
+    ASSERT_TRUE(n.has_value());
+    ASSERT_EQ(::write(fd, wire.data(), *n), static_cast<ssize_t>(*n)) << std::strerror(errno);
+  };
+  link::UploadSender sender(samples, 100, 1);
+  link::Deframer deframer;
+  std::optional<std::uint32_t> running_ms, aborted_ms, last_heartbeat_ms;
+  std::uint16_t aborted_faults = 0;
+  bool started = false;
+  std::uint32_t last_heartbeat = 0;
+  std::array<std::uint8_t, 512> buffer{};
+  while (now_ms() < 20000 && !aborted_ms) {
+    const std::uint32_t now = now_ms();
+    // 5 Hz until 1 s of wall time after the start, then silence.
+    const bool heartbeating = !running_ms || now < *running_ms + 1000;
+    if (heartbeating && now - last_heartbeat >= 200) {
+      last_heartbeat = now;
+      send(link::Heartbeat{now, 0});
+      if (running_ms) last_heartbeat_ms = now;
+    }
+    if (!started) {
+      sender.tick(now);
+      while (auto out = sender.poll(now)) {
+        if (out->type == link::MessageType::kUploadBegin) {
+          send(out->begin);
+        } else {
+          send(out->chunk);
+        }
+      }
+      ASSERT_NE(sender.state(), link::UploadSenderState::kFailed);
+      if (sender.state() == link::UploadSenderState::kDone) {
+        send(link::StartRun{hash, 0.0f, 0.0f, 0.0f});
+        started = true;
+      }
+    }
+    pollfd p{fd, POLLIN, 0};
+    ::poll(&p, 1, 2);
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n <= 0) continue;
+    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(n)),
+                  [&](const link::FrameView& f) {
+                    const std::uint32_t t = now_ms();
+                    if (auto m = link::decode_message<link::UploadAck>(f)) sender.on_ack(*m, t);
+                    if (auto m = link::decode_message<link::UploadResult>(f)) sender.on_result(*m, t);
+                    if (auto m = link::decode_message<link::Status>(f)) {
+                      if (m->state == link::RobotState::kRunning && !running_ms) running_ms = t;
+                      if (m->state == link::RobotState::kAborted && !aborted_ms) {
+                        aborted_ms = t;
+                        aborted_faults = m->faults;
+                      }
+                    }
+                  });
+  }
+  ::close(fd);
+  ::kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(c.pid, 5000), 0);
+  ::close(c.out);
+  ::close(c.err);
+  ASSERT_TRUE(running_ms.has_value());
+  ASSERT_TRUE(aborted_ms.has_value());
+  ASSERT_TRUE(last_heartbeat_ms.has_value());
+  EXPECT_EQ(aborted_faults, link::fault::kHeartbeatTimeout);
+  std::printf("at 20x: running %u ms, last heartbeat %u ms, aborted %u ms of wall time\n", *running_ms,
+              *last_heartbeat_ms, *aborted_ms);
+  // Not before the heartbeats stopped, and about 0.5 s of wall time after the last one (the
+  // simulator's clock may slip behind the wall clock on a busy machine, never run ahead of it).
+  EXPECT_GT(*aborted_ms, *last_heartbeat_ms) << "aborted while the heartbeats came";
+  EXPECT_GE(*aborted_ms - *last_heartbeat_ms, 450u);
+  EXPECT_LE(*aborted_ms - *last_heartbeat_ms, 2000u);
 }
 
 }  // namespace

@@ -102,6 +102,38 @@ TEST(RobotApp, SaysHelloOnStartAndAnswersHelloAndHeartbeatsAt5Hz) {
   EXPECT_EQ(station.counters().lost_frames, 0u);
 }
 
+// Regression (issue 13): the robot answered a Hello with its Hello only, so a station that just
+// connected showed the robot's state as "unknown" until a run started. It answers with its Status too.
+TEST(RobotApp, AnswersHelloWithItsHelloAndItsStatus) {
+  host::HostSystem system(config());
+  Station station(system);
+  station.run_ms(100);
+  EXPECT_TRUE(station.statuses.empty());  // nobody asked yet
+  station.send(link::Hello{});
+  station.run_ms(100);
+  ASSERT_EQ(station.hellos.size(), 3u);
+  ASSERT_EQ(station.statuses.size(), 1u);
+  EXPECT_EQ(station.statuses.back().source, kRobot);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kIdle);
+  EXPECT_EQ(station.statuses.back().msg.faults, 0);
+  EXPECT_GE(station.statuses.back().at_ms, station.hellos.back().at_ms);  // after its Hello
+
+  // After a run the heartbeat loss aborted, the greeting says so, faults included.
+  const auto samples = wire_samples(paper_square());
+  load_and_start(station, samples);
+  station.run_ms(1000);
+  station.heartbeats = false;
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kAborted; }, 2000));
+  station.run_ms(1000);
+  const std::size_t before = station.statuses.size();
+  station.heartbeats = true;
+  station.send(link::Hello{});
+  station.run_ms(100);
+  ASSERT_EQ(station.statuses.size(), before + 1);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kAborted);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kHeartbeatTimeout);
+}
+
 TEST(RobotApp, SetParametersIsReadBackAndInvalidOnesAreRefused) {
   host::HostSystem system(config());
   Station station(system);

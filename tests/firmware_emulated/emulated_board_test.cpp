@@ -133,7 +133,7 @@ TEST(EmulatedBoard, PaperSquareOverTheEmulatorsPtyTracksSimulateWithin1mm) {
   // the host achieves: the emulated plant's double precision is soft-float), the handshake and upload
   // in real time. The failsafe (30 s of board time, >= 1.5 s of wall clock) keeps the test about the
   // firmware and the link, not about a loaded machine's scheduling: the station's heartbeats are on
-  // the wall clock (as with trackstation-robot-sim --speed, docs/firmware.md).
+  // the wall clock, the image's failsafe on the board's (docs/firmware.md, "Heartbeats").
   Emulator qemu({"--speed", "20", "--failsafe-ms", "30000", "--initial", "0,-0.5,0"});
   const auto pty = qemu.pty();
   ASSERT_TRUE(pty.has_value()) << qemu.output().toStdString();

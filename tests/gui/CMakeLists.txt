@@ -14,3 +14,9 @@ target_compile_definitions(ts_gui_tests PRIVATE TS_RESOURCES_DIR="${PROJECT_SOUR
 ts_set_warnings(ts_gui_tests)
 gtest_discover_tests(ts_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen" TIMEOUT 120)
+# The first start on a screen exactly the size `trackstation gui` asks for (the offscreen platform's
+# screen from a config file; its windows have a frame of a few pixels).
+add_test(NAME gui.first_start_on_a_1600x1000_screen
+  COMMAND ts_gui_tests --gtest_filter=GuiTest.FirstStartWindowAndFrameFitTheScreensAvailableArea)
+set_tests_properties(gui.first_start_on_a_1600x1000_screen PROPERTIES TIMEOUT 120
+  ENVIRONMENT "QT_QPA_PLATFORM=offscreen:configfile=${CMAKE_CURRENT_SOURCE_DIR}/screen-1600x1000.json")

@@ -14,6 +14,8 @@
 #include <QFile>
 #include <QLabel>
 #include <QLineEdit>
+#include <QProcess>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScreen>
 #include <QScrollArea>
@@ -409,7 +411,8 @@ TEST_F(GuiTest, ALogLeftByACrashIsOfferedAtTheNextStartAndReplays) {
 
   make_window();
   ASSERT_TRUE(window_->crash_banner().shown());
-  EXPECT_TRUE(window_->crash_banner().text().contains(QLatin1String("crashed-run.mcap")));
+  EXPECT_TRUE(window_->crash_banner().text().contains(QLatin1String("crashed-run.mcap")))
+      << window_->crash_banner().text().toStdString();
   QPushButton* open = window_->crash_banner().action_button(0);
   ASSERT_NE(open, nullptr);
   QTest::mouseClick(open, Qt::LeftButton);
@@ -423,6 +426,182 @@ TEST_F(GuiTest, ALogLeftByACrashIsOfferedAtTheNextStartAndReplays) {
   window_.reset();
   make_window();
   EXPECT_FALSE(window_->crash_banner().shown());
+}
+
+// The window's in-process simulated robot at 20 x real time: its station heartbeats on the
+// simulated clock, so the defaults run the paper square to its end (trackstation-robot-sim keeps its
+// failsafe in wall time for the same effect, docs/firmware.md).
+TEST_F(GuiTest, PaperSquareRunsOnTheSimulatedRobotAt20x) {
+  make_window(true, 20);
+  QString error;
+  ASSERT_TRUE(
+      window_->load_trajectory(QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json"), &error))
+      << error.toStdString();
+  connect_simulated();
+  QSignalSpy ended(window_.get(), &MainWindow::run_ended);
+  ASSERT_TRUE(window_->start_run()) << window_->run_panel().message().toStdString();
+  ASSERT_TRUE(wait_until([&] { return !ended.isEmpty(); }, 60000)) << events();
+  EXPECT_TRUE(ended.front().at(0).toBool()) << ended.front().at(1).toString().toStdString() << events();
+  EXPECT_EQ(window_->plots().buffer().size(), 801u);
+}
+
+// Regression (issue 13): the first start's geometry keeps the window and its frame in the screen's
+// available area (a 1600x1000 window on a 1600x1000 screen opened at (79, 49)).
+TEST(FirstStartGeometry, FitsTheAvailableAreaFrameIncluded) {
+  const QSize wanted(1600, 1000), minimum(1000, 700);
+  const QMargins none, frame(4, 24, 4, 4);
+  // Exactly the wanted size, no window manager: all of it.
+  EXPECT_EQ(first_start_geometry(QRect(0, 0, 1600, 1000), none, wanted, minimum), QRect(0, 0, 1600, 1000));
+  // With a frame: the frame fills the screen, the window inside it.
+  EXPECT_EQ(first_start_geometry(QRect(0, 0, 1600, 1000), frame, wanted, minimum), QRect(4, 24, 1592, 972));
+  // A larger screen: the wanted size, centred.
+  EXPECT_EQ(first_start_geometry(QRect(0, 0, 1920, 1080), none, wanted, minimum), QRect(160, 40, 1600, 1000));
+  // A top panel takes 32 px of a 1366x768 screen.
+  EXPECT_EQ(first_start_geometry(QRect(0, 32, 1366, 736), QMargins(1, 30, 1, 1), wanted, minimum),
+            QRect(1, 62, 1364, 705));
+  // A second screen right of the first.
+  EXPECT_EQ(first_start_geometry(QRect(1920, 0, 1280, 1024), none, wanted, minimum),
+            QRect(1920, 12, 1280, 1000));
+  // A screen smaller than the layout needs: the minimum, from the area's top left corner.
+  EXPECT_EQ(first_start_geometry(QRect(0, 0, 800, 600), frame, wanted, minimum), QRect(4, 24, 1000, 700));
+}
+
+// The window placed by it: on the test platform's screen (offscreen: 800x600 unless
+// QT_QPA_PLATFORM=offscreen:configfile=... says otherwise; ctest runs it on a 1600x1000 screen too).
+TEST_F(GuiTest, FirstStartWindowAndFrameFitTheScreensAvailableArea) {
+  WindowOptions o;
+  o.settings = settings_.get();  // empty: the first start
+  o.log_dir = dir_.filePath("logs");
+  o.first_start_size = QSize(1600, 1000);  // as trackstation gui asks
+  window_ = std::make_unique<MainWindow>(o);
+  window_->show();
+  QCoreApplication::processEvents();
+  const QRect avail = window_->screen()->availableGeometry();
+  const QRect frame = window_->frameGeometry();
+  const QSize hint = window_->minimumSizeHint();
+  const auto text = [](const QRect& r) {
+    return "(" + std::to_string(r.x()) + ", " + std::to_string(r.y()) + ") " + std::to_string(r.width()) +
+           "x" + std::to_string(r.height());
+  };
+  if (avail.width() >= hint.width() + 20 && avail.height() >= hint.height() + 40) {
+    EXPECT_TRUE(avail.contains(frame)) << "frame " << text(frame) << " on " << text(avail);
+    EXPECT_EQ(window_->size(), QSize(1600, 1000).boundedTo(avail.size() - (frame.size() - window_->size())));
+  } else {
+    EXPECT_EQ(frame.topLeft(), avail.topLeft()) << text(frame);
+    EXPECT_GE(window_->width(), hint.width());
+    EXPECT_GE(window_->height(), hint.height());
+  }
+}
+
+// Regression (issue 13): right after Connect the robot's state read "unknown" until a run started.
+// The robot answers the station's Hello with its Status too.
+TEST_F(GuiTest, TheRobotsStateShowsRightAfterConnect) {
+  make_window();
+  connect_simulated();
+  EXPECT_TRUE(wait_until([&] { return window_->robot_panel().state_text() == QLatin1String("idle"); }, 5000))
+      << window_->robot_panel().state_text().toStdString();
+  const auto* session = window_->controller().session();
+  ASSERT_NE(session, nullptr);
+  ASSERT_TRUE(session->robot_status().has_value());
+  EXPECT_EQ(session->robot_status()->state, link::RobotState::kIdle);
+  EXPECT_EQ(session->robot_status()->faults, 0);
+  EXPECT_EQ(window_->controller().run_state(), RunState::kNone);  // no run was needed for it
+}
+
+// Regression (issue 13): before any upload the run panel's bar read "upload 0 / 1 chunks". It says
+// what is loaded and whether it is on the robot.
+TEST_F(GuiTest, TheRunBarSaysWhatIsLoadedAndWhetherItIsUploaded) {
+  make_window();
+  RunPanel& run = window_->run_panel();
+  QString error;
+  ASSERT_TRUE(
+      window_->load_trajectory(QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json"), &error))
+      << error.toStdString();
+  EXPECT_EQ(run.progress_text(), QStringLiteral("paper_square: 801 samples, not uploaded"));
+  connect_simulated();
+  EXPECT_EQ(run.progress_text(), QStringLiteral("paper_square: 801 samples, not uploaded"));
+  ASSERT_TRUE(run.upload());
+  EXPECT_TRUE(run.progress_text().startsWith(QLatin1String("paper_square: upload ")))
+      << run.progress_text().toStdString();
+  EXPECT_TRUE(run.progress_text().endsWith(QLatin1String(" / 801 chunks")))
+      << run.progress_text().toStdString();
+  ASSERT_TRUE(wait_until([&] {
+    const RunState s = window_->controller().run_state();
+    return s == RunState::kReady || s == RunState::kFailed;
+  }));
+  ASSERT_EQ(window_->controller().run_state(), RunState::kReady) << run.message().toStdString();
+  EXPECT_EQ(run.progress_text(), QStringLiteral("paper_square: 801 samples uploaded, hash verified"));
+  auto* bar = run.findChild<QProgressBar*>(QStringLiteral("upload_progress"));
+  ASSERT_NE(bar, nullptr);
+  EXPECT_EQ(bar->value(), bar->maximum());
+
+  // Another trajectory in the designer: the robot holds the old one.
+  ASSERT_TRUE(
+      window_->load_trajectory(QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_arcs.json"), &error))
+      << error.toStdString();
+  EXPECT_TRUE(run.progress_text().startsWith(QLatin1String("paper_arcs: ")));
+  EXPECT_TRUE(run.progress_text().endsWith(QLatin1String(" samples, not uploaded")))
+      << run.progress_text().toStdString();
+  EXPECT_EQ(bar->value(), 0);
+  // A new connection: nothing is known to be on the robot.
+  window_->controller().disconnect_from();
+  EXPECT_TRUE(run.progress_text().endsWith(QLatin1String(" samples, not uploaded")));
+}
+
+// Regression (issue 13): with two windows open, the second said the first one's live run log "was
+// not closed cleanly". A log some running TrackStation writes (its lock is held) is not offered; one
+// whose writer is gone (its lock left behind, stale) is.
+TEST_F(GuiTest, AnotherWindowsLiveRunLogIsNotOfferedAsACrash) {
+  make_window();
+  QString error;
+  ASSERT_TRUE(
+      window_->load_trajectory(QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json"), &error))
+      << error.toStdString();
+  connect_simulated();
+  ASSERT_TRUE(window_->run_panel().upload());  // the upload opens the run's log
+  ASSERT_TRUE(wait_until([&] {
+    const RunState s = window_->controller().run_state();
+    return s == RunState::kReady || s == RunState::kFailed;
+  }));
+  ASSERT_EQ(window_->controller().run_state(), RunState::kReady)
+      << window_->run_panel().message().toStdString();
+  const QString live = settings_->value("logs/open_log").toString();
+  ASSERT_FALSE(live.isEmpty());
+  ASSERT_TRUE(QFile::exists(live));
+  EXPECT_TRUE(logs::log_is_being_written(live));
+
+  // A second window on the same settings while the first one's log is open.
+  WindowOptions o;
+  o.settings = settings_.get();
+  o.log_dir = dir_.filePath("logs");
+  auto second = std::make_unique<MainWindow>(o);
+  second->show();
+  EXPECT_FALSE(second->crash_banner().shown()) << second->crash_banner().text().toStdString();
+  EXPECT_TRUE(second->crash_log().isEmpty());
+  second.reset();
+  EXPECT_EQ(settings_->value("logs/open_log").toString(), live);  // still the first window's to remove
+
+  // The same log once its writer is gone: a copy with the lock a killed process leaves behind.
+  const QString crashed = dir_.filePath("killed-run.mcap");
+  ASSERT_TRUE(QFile::copy(live, crashed));
+  QFile lock_file(logs::log_lock_path(live));
+  ASSERT_TRUE(lock_file.open(QIODevice::ReadOnly));
+  QByteArray lock = lock_file.readAll();
+  QProcess gone;
+  gone.start("true", {});
+  ASSERT_TRUE(gone.waitForStarted());
+  const qint64 dead_pid = gone.processId();
+  ASSERT_TRUE(gone.waitForFinished());
+  lock = QByteArray::number(dead_pid) + lock.mid(lock.indexOf('\n'));
+  QFile stale(logs::log_lock_path(crashed));
+  ASSERT_TRUE(stale.open(QIODevice::WriteOnly));
+  ASSERT_EQ(stale.write(lock), lock.size());
+  stale.close();
+  settings_->setValue("logs/open_log", crashed);
+  auto third = std::make_unique<MainWindow>(o);
+  EXPECT_TRUE(third->crash_banner().shown());
+  EXPECT_EQ(third->crash_log(), crashed);
+  EXPECT_FALSE(QFile::exists(logs::log_lock_path(crashed)));  // the stale lock is cleaned up
 }
 
 TEST_F(GuiTest, MainWindowFitsA1366x768ScreenOnFirstStart) {
@@ -498,7 +677,7 @@ TEST_P(GuiLayoutTest, FirstStartLayoutShowsEveryPanelWithoutClipping) {
   o.settings = settings_.get();  // empty: the first start
   o.log_dir = dir_.filePath("logs");
   window_ = std::make_unique<MainWindow>(o);
-  window_->resize(GetParam());  // as gui_command does before show()
+  window_->resize(GetParam());  // the size of the first start on a screen that has room for it
   window_->show();
   QString error;
   ASSERT_TRUE(

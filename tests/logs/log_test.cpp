@@ -7,6 +7,8 @@
 
 #include <QDir>
 #include <QFile>
+#include <QLockFile>
+#include <QProcess>
 #include <QTemporaryDir>
 
 #include "mcap_format.hpp"
@@ -189,6 +191,59 @@ TEST(LogWriter, FlushesAfterTheIntervalWithoutClosing) {
   EXPECT_EQ(c.truncated_at, static_cast<std::uint64_t>(read_all(path).size()));
   w.close();
   EXPECT_TRUE(read_log(path).complete);
+}
+
+// Regression (issue 13): a second window took the first one's live log for one a crash left open.
+// The writer holds a lock beside the log while it is open; only a log nobody holds is a crash.
+TEST(LogWriter, HoldsALockBesideTheLogWhileItIsOpen) {
+  QTemporaryDir dir;
+  const QString path = dir.filePath("live.mcap");
+  EXPECT_EQ(log_lock_path(path), path + ".lock");
+  EXPECT_FALSE(log_is_being_written(path));  // no log, no lock
+  {
+    LogWriter w(path, [] { return std::uint64_t{0}; });
+    w.write_header(small_header(), 0);
+    EXPECT_TRUE(QFile::exists(log_lock_path(path)));
+    EXPECT_TRUE(log_is_being_written(path));
+    EXPECT_TRUE(log_is_being_written(path));  // asking does not take it away
+    w.close();
+    EXPECT_FALSE(QFile::exists(log_lock_path(path)));
+    EXPECT_FALSE(log_is_being_written(path));
+  }
+  // A writer that is destroyed without close() (an exception unwinding) releases it too.
+  const QString other = dir.filePath("unwound.mcap");
+  {
+    LogWriter w(other, [] { return std::uint64_t{0}; });
+  }
+  EXPECT_FALSE(QFile::exists(log_lock_path(other)));
+  EXPECT_FALSE(log_is_being_written(other));
+}
+
+TEST(LogWriter, ALockLeftByAProcessThatIsGoneIsStale) {
+  QTemporaryDir dir;
+  const QString path = dir.filePath("crashed.mcap");
+  write_small_log(path);
+  // A lock as a killed writer leaves it: this process's lock file with the id of a process that
+  // has exited (and been reaped).
+  QProcess gone;
+  gone.start("true", {});
+  ASSERT_TRUE(gone.waitForStarted());
+  const qint64 dead_pid = gone.processId();
+  ASSERT_TRUE(gone.waitForFinished());
+  QByteArray contents;
+  {
+    QLockFile sample(dir.filePath("sample.lock"));
+    ASSERT_TRUE(sample.tryLock(0));
+    contents = read_all(dir.filePath("sample.lock"));
+  }
+  const qsizetype eol = contents.indexOf('\n');
+  ASSERT_GT(eol, 0);
+  write_all(log_lock_path(path), QByteArray::number(dead_pid) + contents.mid(eol));
+  EXPECT_FALSE(log_is_being_written(path));
+  EXPECT_FALSE(QFile::exists(log_lock_path(path)));  // removed as stale
+  // A lock file that names no process (empty, unreadable) is no live writer either.
+  write_all(log_lock_path(path), "");
+  EXPECT_FALSE(log_is_being_written(path));
 }
 
 TEST(LogReader, TruncationAtEveryByteKeepsEveryCompleteRecord) {

@@ -170,12 +170,11 @@ TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
   QTemporaryDir dir;
   const QString link = dir.filePath("robot-link");
   QProcess sim;
-  // At 20 x the robot's 0.5 s failsafe is 25 ms of wall clock, less than the scheduling stalls of a
-  // loaded test machine (and a stalled simulator catches up with no station bytes in between);
-  // 60 s of simulated time (3 s of wall clock; the run is 80 s) keeps the test about the link: 0.5 s
-  // of wall clock was seen to trip on a machine running two test processes and a build at once.
+  // A failsafe of 3 s of wall clock (60 s simulated at 20 x; the run is 80 s) keeps the test about the
+  // link: the default 0.5 s was seen to trip on a machine running two test processes and a build at
+  // once (RunCli.PaperSquareOverTheRobotSimulatorAtDefaults runs the defaults).
   sim.start(TS_ROBOT_SIM_EXE,
-            {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "60000"});
+            {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
   ASSERT_TRUE(sim.waitForStarted());
   QDeadlineTimer deadline(10000);
   while (!QFileInfo::exists(link) && !deadline.hasExpired()) QThread::msleep(20);
@@ -193,9 +192,31 @@ TEST(RunCli, PaperSquareOverTheRobotSimulatorsPtyAtSpeed20) {
   expect_matches_simulate(run_csv, sim_csv);
 }
 
-/// trackstation-robot-sim with its pty at `link`, unplugged 10 simulated seconds into the run for
-/// `away_s` (counted from the robot's start of the run, so a slow station start-up, e.g. under ASan,
-/// cannot move the unplug into the upload).
+// Regression (issue 13): both programs at their defaults, the simulator at 20 x. The station
+// heartbeats at 5 Hz of wall clock; the robot's failsafe was 0.5 s of simulated time (25 ms of wall
+// clock) and aborted the run 0.2 s in with "robot aborted (faults: heartbeat timeout)". The
+// simulator keeps the failsafe at 0.5 s of wall clock.
+TEST(RunCli, PaperSquareOverTheRobotSimulatorAtDefaults) {
+  QTemporaryDir dir;
+  const QString link = dir.filePath("robot-link");
+  QProcess sim;
+  sim.start(TS_ROBOT_SIM_EXE, {"--link", link, "--speed", "20"});
+  ASSERT_TRUE(sim.waitForStarted());
+  QDeadlineTimer deadline(10000);
+  while (!QFileInfo::exists(link) && !deadline.hasExpired()) QThread::msleep(20);
+  ASSERT_TRUE(QFileInfo::exists(link));
+  const Result r = trackstation({"run", "--port", link, "--trajectory", paper_square()});
+  sim.terminate();
+  if (!sim.waitForFinished(5000)) sim.kill();
+  ASSERT_EQ(r.code, 0) << r.err.toStdString() << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("robot finished the trajectory")) << r.out.toStdString();
+  EXPECT_TRUE(r.out.contains("Telemetry: 801 of 801 samples")) << r.out.toStdString();
+}
+
+/// trackstation-robot-sim with its pty at `link` and a failsafe of `failsafe_ms` of wall clock,
+/// unplugged 10 simulated seconds into the run for `away_s` simulated seconds (counted from the
+/// robot's start of the run, so a slow station start-up, e.g. under ASan, cannot move the unplug into
+/// the upload).
 Result run_with_unplug(const QString& link, const QString& failsafe_ms, const QString& away_s) {
   QProcess sim;
   sim.start(TS_ROBOT_SIM_EXE, {"--link", link, "--speed", "20", "--initial", "0,-0.5,0", "--failsafe-ms",
@@ -212,9 +233,9 @@ Result run_with_unplug(const QString& link, const QString& failsafe_ms, const QS
 
 TEST(RunCli, UnplugAndReplugShorterThanTheFailsafeIsRiddenThrough) {
   QTemporaryDir dir;
-  // Failsafe 20 s simulated (1 s of wall clock): longer than the pty's absence and the station's
-  // 200 ms reconnect poll (4 s simulated at 20 x).
-  const Result r = run_with_unplug(dir.filePath("robot-link"), "20000", "1");
+  // Failsafe 1 s of wall clock (20 s simulated at 20 x): longer than the pty's absence and the
+  // station's 200 ms reconnect poll (4 s simulated).
+  const Result r = run_with_unplug(dir.filePath("robot-link"), "1000", "1");
   ASSERT_EQ(r.code, 0) << r.err.toStdString() << r.out.toStdString();
   EXPECT_TRUE(r.out.contains("link lost: ")) << r.out.toStdString();
   EXPECT_TRUE(r.out.contains("reconnected; robot state running")) << r.out.toStdString();
@@ -224,7 +245,8 @@ TEST(RunCli, UnplugAndReplugShorterThanTheFailsafeIsRiddenThrough) {
 
 TEST(RunCli, UnplugLongerThanTheFailsafeFailsTruthfully) {
   QTemporaryDir dir;
-  const Result r = run_with_unplug(dir.filePath("robot-link"), "5000", "20");  // away 20 s > failsafe 5 s
+  // Away 20 s simulated (1 s of wall clock) > failsafe 250 ms of wall clock (5 s simulated).
+  const Result r = run_with_unplug(dir.filePath("robot-link"), "250", "20");
   EXPECT_EQ(r.code, 4) << r.out.toStdString();
   ASSERT_EQ(lines_of(r.err).size(), 1) << r.err.toStdString();
   // The robot's own Status, or the station's inference from its silence; never "running".

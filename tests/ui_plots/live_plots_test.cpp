@@ -3,6 +3,7 @@
 #include "trackstation/ui/live_plots.hpp"
 
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <QApplication>
@@ -345,6 +346,61 @@ TEST(LivePlots, EventsAndSegmentsAreMarkedOnTheTimePlots) {
   f.plots.set_events({});
   f.plots.replot_now();
   EXPECT_EQ(v->itemCount(), before);
+}
+
+/// The event labels' boxes on the plot (pixels), by text.
+std::map<QString, QRectF> event_label_boxes(QCustomPlot* plot) {
+  std::map<QString, QRectF> boxes;
+  plot->replot();
+  for (int i = 0; i < plot->itemCount(); ++i) {
+    auto* text = qobject_cast<QCPItemText*>(plot->item(i));
+    if (text == nullptr || !text->visible() || text->text().isEmpty() || text->text().startsWith("t = "))
+      continue;
+    boxes[text->text()] = QRectF(text->topLeft->pixelPosition(), text->bottomRight->pixelPosition());
+  }
+  return boxes;
+}
+
+// Regression (issue 13): at an emergency stop "estop" and "ended" come at the same time and their
+// labels were drawn over each other. Overlapping labels are stacked, each readable.
+TEST(LivePlots, EventLabelsAtTheSameTimeAreStackedNotOverdrawn) {
+  Fixture f;
+  f.plots.set_follow(false);
+  f.plots.append_many(square().telemetry);
+  f.plots.set_events({{0.0, "start"}, {40.0, "estop"}, {40.0, "ended"}, {40.4, "link lost"}, {75.0, "x"}});
+  f.plots.replot_now();
+  for (const char* which : {"velocity", "errors"}) {
+    const auto boxes = event_label_boxes(f.plots.plot(which));
+    ASSERT_EQ(boxes.size(), 5u) << which;
+    for (auto a = boxes.begin(); a != boxes.end(); ++a) {
+      for (auto b = std::next(a); b != boxes.end(); ++b)
+        EXPECT_FALSE(a->second.intersects(b->second))
+            << which << ": '" << a->first.toStdString() << "' and '" << b->first.toStdString() << "' overlap";
+      // Inside the plot's top rect, left edge at the event's time.
+      EXPECT_TRUE(f.rect(which)->rect().contains(a->second.toRect()))
+          << which << " " << a->first.toStdString();
+    }
+    // The same time: one under the other, the first above; labels with room stay in the top row.
+    EXPECT_DOUBLE_EQ(boxes.at("estop").left(), boxes.at("ended").left());
+    EXPECT_LT(boxes.at("estop").top(), boxes.at("ended").top());
+    EXPECT_DOUBLE_EQ(boxes.at("start").top(), boxes.at("estop").top());
+    EXPECT_DOUBLE_EQ(boxes.at("x").top(), boxes.at("estop").top());
+  }
+  // Zoomed in far enough, the nearby "link lost" has room beside "estop" again: the rows follow the zoom.
+  QCustomPlot* v = f.plots.plot("velocity");
+  v->axisRect(0)->axis(QCPAxis::atBottom)->setRange(39.0, 42.0);  // as a wheel zoom does
+  f.plots.replot_now();
+  const auto zoomed = event_label_boxes(v);
+  EXPECT_DOUBLE_EQ(zoomed.at("link lost").top(), zoomed.at("estop").top());
+  EXPECT_FALSE(zoomed.at("link lost").intersects(zoomed.at("ended")));
+
+  // A picture to look at: TS_UI_PLOTS_EVENTS_PNG=path keeps it.
+  const QString out = qEnvironmentVariable("TS_UI_PLOTS_EVENTS_PNG");
+  if (!out.isEmpty()) {
+    v->axisRect(0)->axis(QCPAxis::atBottom)->setRange(0.0, 80.0);
+    f.plots.replot_now();
+    ASSERT_TRUE(f.plots.grab().toImage().save(out));
+  }
 }
 
 TEST(LivePlots, ClearDropsTelemetryAndKeepsTheReferenceAndEvents) {

@@ -776,6 +776,7 @@ void LivePlots::on_time_range_changed(QCustomPlot* source, double lower, double 
   time_dirty_ = true;
   refresh_time_data();  // before QCustomPlot's own queued replot draws the new range
   refresh_value_ranges();
+  stack_event_labels();
 }
 
 void LivePlots::on_xy_range_changed() {
@@ -930,6 +931,7 @@ void LivePlots::replot_now() {
     update_time_range();
     refresh_time_data();
     refresh_value_ranges();
+    stack_event_labels();
     update_cursor_items();
     velocity_->replot();
     errors_->replot();
@@ -1006,6 +1008,7 @@ void LivePlots::rebuild_marks() {
   for (TimeRect& r : time_rects_) {
     for (QCPAbstractItem* item : r.marks) r.plot->removeItem(item);
     r.marks.clear();
+    r.event_labels.clear();
     const bool top = r.rect == r.plot->axisRect(0);
     for (const core::SegmentSpan& seg : segments_) {
       if (has_reference_ && seg.t_start_s <= ref_t_s_.front() + 1e-9) continue;
@@ -1018,7 +1021,35 @@ void LivePlots::rebuild_marks() {
       auto* line = vertical_line(r.plot, r.rect, t_s);
       line->setPen(pen(t.event, 1.4));
       r.marks.push_back(line);
-      if (top && !label.isEmpty()) r.marks.push_back(top_label(r.plot, r.rect, t_s, label, t.event));
+      if (top && !label.isEmpty()) {
+        r.event_labels.push_back(top_label(r.plot, r.rect, t_s, label, t.event));
+        r.marks.push_back(r.event_labels.back());
+      }
+    }
+  }
+}
+
+void LivePlots::stack_event_labels() {
+  if (events_.empty()) return;
+  for (QCustomPlot* p : {velocity_, errors_}) layout_only(p);  // the rects' sizes as they are drawn
+  for (TimeRect& r : time_rects_) {
+    if (r.event_labels.empty()) continue;
+    const QCPAxis* time = r.rect->axis(QCPAxis::atBottom);
+    const double rect_h = std::max(1, r.rect->height());
+    constexpr double kGapPx = 4;
+    std::vector<double> row_ends_px;  // right edge of the last label in each row
+    for (QCPItemText* label : r.event_labels) {
+      // The box the label is drawn in (text and padding), as its own anchors give it.
+      const QPointF top_left = label->topLeft->pixelPosition();
+      const QPointF bottom_right = label->bottomRight->pixelPosition();
+      const double left_px = time->coordToPixel(label->position->key());
+      const double width_px = bottom_right.x() - top_left.x();
+      const double row_h_px = bottom_right.y() - top_left.y();
+      std::size_t row = 0;
+      while (row < row_ends_px.size() && left_px < row_ends_px[row] + kGapPx) ++row;
+      if (row == row_ends_px.size()) row_ends_px.push_back(0);
+      row_ends_px[row] = left_px + width_px;
+      label->position->setCoords(label->position->key(), static_cast<double>(row) * row_h_px / rect_h);
     }
   }
 }

@@ -269,7 +269,9 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
   switch (frame.header.type) {
     case link::MessageType::kHello:
       if (link::decode_message<link::Hello>(frame)) {
+        // A station that greets us learns at once what we are doing (also after a reconnect).
         send_hello(from);
+        report_status(0);
       } else {
         handled = false;
       }

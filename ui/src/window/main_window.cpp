@@ -31,8 +31,10 @@
 #include <QStatusBar>
 #include <QTextEdit>
 #include <QVBoxLayout>
+#include <QWindow>
 
 #include "trackstation/formats/profile_file.hpp"
+#include "trackstation/logs/log_writer.hpp"
 #include "trackstation/logs/replay.hpp"
 #include "trackstation/ui/live_plots.hpp"
 #include "trackstation/ui/replay_timeline.hpp"
@@ -276,6 +278,7 @@ MainWindow::MainWindow(const WindowOptions& options, QWidget* parent)
   connect(designer_, &TrajectoryDesigner::trajectory_changed, this, &MainWindow::on_trajectory_changed);
   connect(designer_, &TrajectoryDesigner::file_path_changed, this, [this](const QString& path) {
     if (!path.isEmpty()) settings_.setValue(kKeyTrajectory, path);
+    run_->set_trajectory_name(trajectory_run_name());
     update_title();
   });
   connect(designer_, &TrajectoryDesigner::modified_changed, this, [this] { update_title(); });
@@ -434,20 +437,38 @@ void MainWindow::build_menus() {
   });
 }
 
+QRect first_start_geometry(const QRect& available, const QMargins& frame, const QSize& wanted,
+                           const QSize& minimum) {
+  const QSize frame_size(frame.left() + frame.right(), frame.top() + frame.bottom());
+  const QSize room = (available.size() - frame_size).expandedTo(QSize(0, 0));
+  const QSize size = wanted.boundedTo(room).expandedTo(minimum);
+  const QSize outer = size + frame_size;
+  const QPoint frame_top_left =
+      available.topLeft() + QPoint(std::max(0, (available.width() - outer.width()) / 2),
+                                   std::max(0, (available.height() - outer.height()) / 2));
+  return {frame_top_left + QPoint(frame.left(), frame.top()), size};
+}
+
+void MainWindow::place_on_first_start() {
+  const QScreen* scr = screen() != nullptr ? screen() : QGuiApplication::primaryScreen();
+  if (scr == nullptr) return;
+  const QRect avail = scr->availableGeometry();
+  // Small screens (up to 1440 px wide) get all of it, larger ones 90 %, unless the caller asks.
+  const QSize wanted = options_.first_start_size.isValid()
+                           ? options_.first_start_size
+                           : (avail.width() <= 1440 ? avail.size() : avail.size() * 9 / 10);
+  const QMargins frame = windowHandle() != nullptr ? windowHandle()->frameMargins() : QMargins();
+  const QRect client = first_start_geometry(avail, frame, wanted, minimumSizeHint());
+  resize(client.size());
+  move(client.topLeft() - QPoint(frame.left(), frame.top()));  // a window's position is its frame's
+  placed_size_ = client.size();
+}
+
 void MainWindow::restore_settings() {
-  if (!restoreGeometry(settings_.value(kKeyGeometry).toByteArray())) {
-    // First start (or unreadable geometry): fill most of the screen's available area, never less than
-    // the layout needs; the saved geometry is used from then on.
-    const QScreen* scr = screen() != nullptr ? screen() : QGuiApplication::primaryScreen();
-    if (scr != nullptr) {
-      const QRect avail = scr->availableGeometry();
-      // Small screens (up to 1440 px wide) get all of it, larger ones 90 %.
-      const QSize wanted = avail.width() <= 1440 ? avail.size() : avail.size() * 9 / 10;
-      const QSize size = wanted.expandedTo(minimumSizeHint());
-      resize(size);
-      move(avail.center() - QPoint(size.width() / 2, size.height() / 2));
-    }
-  }
+  // First start (or unreadable geometry): most of the screen's available area, never less than the
+  // layout needs; the saved geometry is used from then on.
+  first_geometry_pending_ = !restoreGeometry(settings_.value(kKeyGeometry).toByteArray());
+  if (first_geometry_pending_) place_on_first_start();
   // First start (no saved layout): the docks are sized when the window is first shown, at the
   // size it is shown at (the caller may resize it after construction).
   first_layout_pending_ = !restoreState(settings_.value(kKeyState).toByteArray());
@@ -501,6 +522,14 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
 
 void MainWindow::showEvent(QShowEvent* event) {
   QMainWindow::showEvent(event);
+  if (first_geometry_pending_) {
+    first_geometry_pending_ = false;
+    // The platform window exists now, and with it (on most platforms) the frame's margins: placed
+    // again with them, unless the owner has sized the window itself since.
+    const QScreen* scr = screen();
+    if (size() == placed_size_ && scr != nullptr && !scr->availableGeometry().contains(frameGeometry()))
+      place_on_first_start();
+  }
   if (first_layout_pending_) {
     first_layout_pending_ = false;
     apply_first_start_layout();
@@ -574,6 +603,9 @@ void MainWindow::check_crash_log() {
     settings_.remove(kKeyOpenLog);
     return;
   }
+  // Another TrackStation (another window) is writing it: its live run, not a crash. That window
+  // removes the name when its run ends.
+  if (logs::log_is_being_written(path)) return;
   crash_log_ = path;
   crash_banner_->show_message(tr("<b>A run log was not closed cleanly</b> (TrackStation ended during a run): "
                                  "%1. Everything up to the "
@@ -629,16 +661,21 @@ std::optional<RunRequest> MainWindow::run_request(QString* error) const {
   r.gains = choice->gains;
   r.controller = choice->name;
   r.controller_parameters = choice->parameters;
-  r.name = designer_->trajectory_name();
-  if (!designer_->file_path().isEmpty()) r.name = QFileInfo(designer_->file_path()).completeBaseName();
+  r.name = trajectory_run_name();
   r.source_file = designer_->file_path();
   r.source_text = QString::fromStdString(designer_->trajectory_json());
   r.profile = designer_->robot_profile();
   return r;
 }
 
+QString MainWindow::trajectory_run_name() const {
+  if (!designer_->file_path().isEmpty()) return QFileInfo(designer_->file_path()).completeBaseName();
+  return designer_->trajectory_name();
+}
+
 void MainWindow::on_trajectory_changed() {
   const core::Trajectory t = designer_->trajectory();
+  run_->set_trajectory(trajectory_run_name(), t.samples.size());
   gains_->set_trajectory(t);
   gains_->set_limits(designer_->robot_profile().limits);
   // The plots preview the new reference unless they show a run (live, ended, or replayed).

@@ -1,8 +1,12 @@
 #include "trackstation/ui/window/run_panel.hpp"
 
+#include <algorithm>
+#include <tuple>
+
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLocale>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QVBoxLayout>
@@ -27,9 +31,9 @@ RunPanel::RunPanel(StationController& controller, RequestProvider provider, QWid
   buttons->addWidget(stop_);
   v->addLayout(buttons);
   progress_ = new QProgressBar(this);
+  progress_->setObjectName(QStringLiteral("upload_progress"));
   progress_->setRange(0, 1);
   progress_->setValue(0);
-  progress_->setFormat(tr("upload %v / %m chunks"));
   v->addWidget(progress_);
   auto* form = new QFormLayout;
   state_ = new QLabel(tr("no run"), this);
@@ -48,18 +52,22 @@ RunPanel::RunPanel(StationController& controller, RequestProvider provider, QWid
   connect(start_, &QPushButton::clicked, this, [this] { start(); });
   connect(stop_, &QPushButton::clicked, this, [this] { stop(); });
   connect(&controller_, &StationController::upload_progress, this, [this](int acked, int total) {
-    progress_->setRange(0, std::max(total, 1));
-    progress_->setValue(acked);
+    acked_ = acked;
+    total_ = total;
+    update_bar();
   });
   connect(&controller_, &StationController::upload_verified, this, [this](std::uint32_t hash) {
     hash_->setText(QStringLiteral("0x%1 (robot's equal)").arg(hash, 8, 16, QLatin1Char('0')));
+    verified_ = true;
+    update_bar();
   });
   connect(&controller_, &StationController::run_state_changed, this,
           [this](RunState state, const QString& detail) {
             state_->setText(QLatin1String(to_string(state)));
             if (state == RunState::kUploading && detail.startsWith(QLatin1String("opening"))) {
               hash_->setText(QStringLiteral("-"));
-              progress_->setValue(0);
+              acked_ = 0;
+              verified_ = false;
             }
             if (!detail.isEmpty()) set_message(detail, state == RunState::kFailed);
             if (state == RunState::kReady && start_when_ready_) {
@@ -73,9 +81,58 @@ RunPanel::RunPanel(StationController& controller, RequestProvider provider, QWid
             }
             if (state == RunState::kFailed || state == RunState::kNone) start_when_ready_ = false;
             update_buttons();
+            update_bar();
           });
-  connect(&controller_, &StationController::connection_changed, this, [this] { update_buttons(); });
+  connect(&controller_, &StationController::connection_changed, this, [this](bool connected) {
+    if (!connected) uploaded_revision_.reset();  // another robot, or this one restarted, may hold nothing
+    update_buttons();
+    update_bar();
+  });
   update_buttons();
+  update_bar();
+}
+
+void RunPanel::set_trajectory(const QString& name, std::size_t samples) {
+  name_ = name;
+  samples_ = samples;
+  ++revision_;
+  update_bar();
+}
+
+void RunPanel::set_trajectory_name(const QString& name) {
+  name_ = name;
+  update_bar();
+}
+
+QString RunPanel::progress_text() const {
+  return progress_->text();
+}
+
+void RunPanel::update_bar() {
+  // QProgressBar's format replaces %p, %v and %m; a '%' of the name is kept from forming one by a
+  // word joiner after it.
+  QString name = name_;
+  name.replace(QLatin1Char('%'), QStringLiteral("%\u2060"));
+  const QString samples = QLocale().toString(static_cast<qulonglong>(samples_));
+  const bool this_one = uploaded_revision_ && *uploaded_revision_ == revision_;
+  int value = 0, maximum = 1;
+  QString text;
+  if (!this_one) {
+    text = samples_ == 0 ? tr("no trajectory loaded") : tr("%1: %2 samples, not uploaded").arg(name, samples);
+  } else if (verified_) {
+    text = tr("%1: %2 samples uploaded, hash verified").arg(name, samples);
+    value = maximum = 1;
+  } else {
+    maximum = std::max(total_, 1);
+    value = std::min(acked_, maximum);
+    const QString progress = tr("%1 / %2 chunks").arg(QLocale().toString(acked_), QLocale().toString(total_));
+    text = controller_.run_state() == RunState::kFailed
+               ? tr("%1: not uploaded (stopped at %2)").arg(name, progress)
+               : tr("%1: upload %2").arg(name, progress);
+  }
+  progress_->setRange(0, maximum);
+  progress_->setValue(value);
+  progress_->setFormat(text);
 }
 
 QString RunPanel::hash_text() const {
@@ -89,10 +146,20 @@ bool RunPanel::upload() {
     set_message(tr("Upload refused: %1").arg(error), true);
     return false;
   }
+  // What the bar reports from here on: this revision, nothing acknowledged yet of its samples (one
+  // chunk each).
+  const auto previous = std::make_tuple(uploaded_revision_, acked_, total_, verified_);
+  uploaded_revision_ = revision_;
+  acked_ = 0;
+  total_ = static_cast<int>(request->trajectory.samples.size());
+  verified_ = false;
   if (!controller_.upload(*request, &error)) {
+    std::tie(uploaded_revision_, acked_, total_, verified_) = previous;
+    update_bar();
     set_message(tr("Upload refused: %1").arg(error), true);
     return false;
   }
+  update_bar();
   return true;
 }
 

@@ -67,6 +67,8 @@ class LivePlots : public QWidget {
   /// (a replay's seek clears and refills). A new run: clear(), set_events(), reset_view() if wanted.
   void clear();
   /// Vertical markers with a label on the time plots (run start, stop, faults...), times in s.
+  /// Labels that would overlap at the current zoom (the same time, or closer than a label's width)
+  /// are stacked in rows under each other, the earlier above.
   void set_events(std::vector<std::pair<double, QString>> events_s);
 
   /// Shared time cursor on all time plots, and the robot glyph on XY at the sample nearest t.
@@ -124,8 +126,9 @@ class LivePlots : public QWidget {
     double min_span{0.05};         // smallest automatic value range
     bool auto_value{true};         // value axis follows the visible data
     QCPItemStraightLine* cursor{nullptr};
-    QCPItemText* cursor_label{nullptr};   // "t = 12.34 s", top rect of each plot only
-    std::vector<QCPAbstractItem*> marks;  // segment and event lines and labels
+    QCPItemText* cursor_label{nullptr};      // "t = 12.34 s", top rect of each plot only
+    std::vector<QCPAbstractItem*> marks;     // segment and event lines and labels
+    std::vector<QCPItemText*> event_labels;  // the event labels among the marks, in time order
   };
 
   void build_xy();
@@ -139,6 +142,8 @@ class LivePlots : public QWidget {
   void update_time_range();
   void set_time_range(double lower, double upper);
   void rebuild_marks();
+  /// Rows for the event labels so that none overlaps another at the axes' current pixel scale.
+  void stack_event_labels();
   void update_cursor_items();
   QString cursor_readout(const TimeRect& r) const;
   void on_time_range_changed(QCustomPlot* source, double lower, double upper);

@@ -21,7 +21,10 @@
 #include <vector>
 
 #include <QMainWindow>
+#include <QMargins>
 #include <QPointer>
+#include <QRect>
+#include <QSize>
 
 #include "trackstation/ui/window/station_controller.hpp"
 
@@ -74,7 +77,17 @@ struct WindowOptions {
   QString log_dir;                ///< empty: the settings' "logs/dir", else AppDataLocation/logs
   SimulatedRobotOptions simulated;
   bool offer_crash_log = true;
+  /// The window's size on the first start (no saved geometry), within the screen's available area;
+  /// invalid: all of that area up to 1440 px wide, 90 % of it on larger screens.
+  QSize first_start_size;
 };
+
+/// The first start's window geometry: the client area (QWidget::geometry) of a window that shows
+/// `wanted` (at most what fits `available` with the window's `frame` around it, never less than
+/// `minimum`) with its frame centred in `available` (a screen's QScreen::availableGeometry), never
+/// above or left of it.
+QRect first_start_geometry(const QRect& available, const QMargins& frame, const QSize& wanted,
+                           const QSize& minimum);
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -128,12 +141,17 @@ class MainWindow : public QMainWindow {
   void build_docks();
   void build_menus();
   void restore_settings();
+  /// Sizes and places the window by first_start_geometry on its screen, with the frame margins
+  /// known now (none before the window is created).
+  void place_on_first_start();
   /// The side columns' widths and the docks' heights for the window's size (no saved layout).
   void apply_first_start_layout();
   /// The designer's editor and preview stacked in a side column, side by side elsewhere.
   void orient_designer();
   void check_crash_log();
   std::optional<RunRequest> run_request(QString* error) const;
+  /// The name a run of the designer's trajectory goes by: its file's base name, else its own name.
+  QString trajectory_run_name() const;
   void on_trajectory_changed();
   void on_run_state(RunState state, const QString& detail);
   void update_title();
@@ -145,7 +163,9 @@ class MainWindow : public QMainWindow {
   QSettings& settings_;
   WindowOptions options_;
   StationController controller_;
-  bool first_layout_pending_ = false;  // no saved layout: apply_first_start_layout at the first show
+  bool first_layout_pending_ = false;    // no saved layout: apply_first_start_layout at the first show
+  bool first_geometry_pending_ = false;  // no saved geometry: placed again at the first show (the frame)
+  QSize placed_size_;                    // the size place_on_first_start gave
   LivePlots* plots_ = nullptr;
   ReplayTimeline* timeline_ = nullptr;
   TrajectoryDesigner* designer_ = nullptr;

@@ -5,8 +5,14 @@
 // trajectory, the gains panel's gains, the robot profile); a provider that fails refuses the upload
 // with its message. The emergency stop is not here: it is the window's always-visible button.
 //
+// The bar says what is loaded and how far it is on the robot: "paper_square: 801 samples, not
+// uploaded", "paper_square: upload 120 / 801 chunks", "paper_square: 801 samples uploaded, hash
+// verified". A trajectory changed after its upload, or a new connection, is "not uploaded" again.
+//
 // Thread: the GUI thread.
 
+#include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 
@@ -26,6 +32,13 @@ class RunPanel : public QWidget {
   using RequestProvider = std::function<std::optional<RunRequest>(QString* error)>;
   RunPanel(StationController& controller, RequestProvider provider, QWidget* parent = nullptr);
 
+  /// What the designer holds now (the main window calls it on every change): its name and samples.
+  void set_trajectory(const QString& name, std::size_t samples);
+  /// The same trajectory under another name (saved as another file).
+  void set_trajectory_name(const QString& name);
+  /// The bar's text as shown.
+  QString progress_text() const;
+
   bool upload();
   /// Starts the verified upload; with nothing verified yet, uploads first and starts when verified.
   bool start();
@@ -39,6 +52,7 @@ class RunPanel : public QWidget {
  private:
   void set_message(const QString& text, bool error);
   void update_buttons();
+  void update_bar();
 
   StationController& controller_;
   RequestProvider provider_;
@@ -47,6 +61,14 @@ class RunPanel : public QWidget {
   QLabel *hash_, *state_, *message_label_;
   QString message_;
   bool start_when_ready_ = false;
+  // The designer's trajectory; revision_ counts its changes.
+  QString name_;
+  std::size_t samples_ = 0;
+  std::uint64_t revision_ = 0;
+  // The upload on this connection: the revision it sent, chunks acknowledged of total, verified.
+  std::optional<std::uint64_t> uploaded_revision_;
+  int acked_ = 0, total_ = 0;
+  bool verified_ = false;
 };
 
 }  // namespace ts::ui::window
