@@ -202,7 +202,8 @@ TEST(InProcess, ShortUnplugIsRiddenThrough) {
   transport.replug();
   ASSERT_TRUE(step_until(transport, [&] { return o.ok.has_value(); }));
   EXPECT_TRUE(*o.ok) << o.reason.toStdString();
-  EXPECT_EQ(recovered.toStdString(), "reconnected; robot state running (from telemetry flags)");
+  // The robot answers the Hello after the replug with its Status, before its next telemetry.
+  EXPECT_EQ(recovered.toStdString(), "reconnected; robot state running");
   EXPECT_EQ(session.stats().reconnects, 1u);
 }
 
