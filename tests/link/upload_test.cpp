@@ -418,12 +418,67 @@ TEST_F(SenderTest, RetransmitsAfterTheTimeoutSinceTheLastSend) {
   tx->on_ack(UploadAck{42, 0, 0}, 0);
   EXPECT_EQ(drain(10), (std::vector<int>{0, 1, 2, 3}));
   EXPECT_TRUE(drain(209).empty());
-  EXPECT_EQ(drain(210), (std::vector<int>{0, 1, 2, 3}));
+  // The oldest chunk timed out: it is sent again and the timeout doubles (400 ms), so the chunks sent
+  // with it wait longer instead of all going again behind it.
+  EXPECT_EQ(drain(210), (std::vector<int>{0}));
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 400u);
   EXPECT_TRUE(drain(409).empty());
-  tx->on_ack(UploadAck{42, 2, 0}, 300);  // 0 and 1 arrived
-  EXPECT_EQ(drain(410), (std::vector<int>{2, 3, 4, 5}));
-  EXPECT_EQ(tx->stats().retransmissions, 6u);
+  // 0 (sent twice: no sample, Karn) and 1 (sent once at 10: a 290 ms round trip) arrived.
+  tx->on_ack(UploadAck{42, 2, 0}, 300);
+  EXPECT_EQ(tx->smoothed_rtt_ms(), 290u);
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 870u);  // 290 + 4 x 145, the backoff reset by the sample
+  EXPECT_EQ(drain(410), (std::vector<int>{4, 5}));
+  EXPECT_TRUE(drain(879).empty());
+  EXPECT_EQ(drain(880), (std::vector<int>{2}));
+  EXPECT_EQ(tx->stats().retransmissions, 2u);
   EXPECT_EQ(tx->stats().fast_retransmissions, 0u);
+}
+
+TEST_F(SenderTest, RetransmitTimeoutFollowsTheMeasuredRoundTrip) {
+  config.window = 8;
+  make();
+  tx->poll(0);
+  tx->on_ack(UploadAck{42, 0, 0}, 0);
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 200u);  // no sample yet: the least timeout
+  EXPECT_EQ(tx->smoothed_rtt_ms(), 0u);
+  EXPECT_EQ(drain(0), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  tx->on_ack(UploadAck{42, 8, 0}, 500);  // a slow link: the oldest waited 500 ms
+  // RFC 6298: srtt = R, rttvar = R / 2, rto = srtt + 4 rttvar.
+  EXPECT_EQ(tx->smoothed_rtt_ms(), 500u);
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 1500u);
+  EXPECT_EQ(drain(500), (std::vector<int>{8, 9, 10, 11, 12, 13, 14, 15}));
+  EXPECT_TRUE(drain(1999).empty());  // a fixed 200 ms would have sent all eight again at 700
+  tx->on_ack(UploadAck{42, 16, 0}, 1000);
+  // rttvar = 3/4 * 250 + 1/4 * |500 - 500| = 187.5; rto = 500 + 750.
+  EXPECT_EQ(tx->smoothed_rtt_ms(), 500u);
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 1250u);
+  EXPECT_EQ(tx->stats().retransmissions, 0u);
+
+  // A fast link keeps the least timeout.
+  make();
+  tx->poll(0);
+  tx->on_ack(UploadAck{42, 0, 0}, 0);
+  drain(0);
+  tx->on_ack(UploadAck{42, 8, 0}, 12);
+  EXPECT_EQ(tx->smoothed_rtt_ms(), 12u);
+  EXPECT_EQ(tx->retransmit_timeout_ms(), 200u);
+}
+
+TEST_F(SenderTest, TimeoutsBackOffUpToTheCeiling) {
+  config.window = 1;
+  config.max_sends_per_chunk = 8;
+  make();
+  tx->poll(0);
+  tx->on_ack(UploadAck{42, 0, 0}, 0);
+  std::vector<std::uint32_t> sends;
+  for (std::uint32_t t = 0; t < 30'000 && tx->state() != UploadSenderState::kFailed; ++t)
+    for (int index : drain(t)) {
+      EXPECT_EQ(index, 0);
+      sends.push_back(t);
+    }
+  // 200, 400, 800, 1600 ms apart, then the 3000 ms ceiling.
+  EXPECT_EQ(sends, (std::vector<std::uint32_t>{0, 200, 600, 1400, 3000, 6000, 9000, 12000}));
+  EXPECT_EQ(tx->failure(), UploadFailure::kRetriesExhausted);
 }
 
 TEST_F(SenderTest, ResendsAtOnceAChunkOvertakenByALaterOne) {
@@ -498,7 +553,7 @@ TEST_F(SenderTest, RetriesExhaustedWhenChunksAreNeverAcknowledged) {
   std::uint32_t t = 0;
   for (; t < 10'000 && tx->state() != UploadSenderState::kFailed; t += 10) drain(t);
   EXPECT_EQ(tx->failure(), UploadFailure::kRetriesExhausted);
-  EXPECT_EQ(t, 610u);  // sends at 0, 200, 400; the 4th would be due at 600
+  EXPECT_EQ(t, 1410u);  // sends at 0, 200, 600 (the timeout doubling); the 4th would be due at 1400
   EXPECT_EQ(tx->stats().chunks_sent, 6u);
 }
 
@@ -561,6 +616,30 @@ TEST(SimUpload, HundredSeededLossyUploadsAllCompleteUncorrupted) {
   EXPECT_GT(crc_errors, 400u);
   EXPECT_GT(lost, 1000u);
   EXPECT_GE(retransmissions, lost / 2);
+}
+
+// A slow line (2 kB/s, as the emulated board's UART under load) with the whole window written into the
+// port's queue at once: the window alone queues about 0.5 s, longer than the least retransmit timeout.
+// The measured timeout sends next to nothing twice; a fixed 200 ms one resends the window every 200 ms,
+// queues more behind it and gives up.
+TEST(SimUpload, SlowLineWithTheWindowQueuedCompletesWithoutResendingIt) {
+  const auto traj = make_trajectory(400, 14);
+  constexpr LinkFaults kSlow{0.0, 0.0, 10'000, 2'000};
+  const testing::StationPacing queued{std::uint64_t{1} << 40};
+  auto rx = std::make_unique<UploadReceiver>();
+  const auto r = run_sim_upload(traj, 100, 1, UploadConfig{}, kSlow, 6, *rx, 600.0, queued);
+  EXPECT_EQ(r.sender_state, UploadSenderState::kDone) << "failure " << static_cast<int>(r.failure);
+  EXPECT_TRUE(rx->holds(trajectory_hash(100, traj)));
+  EXPECT_LT(r.stats.retransmissions, 40u);  // 10 % of the chunks
+  // The line alone needs 400 x 34 B / 2000 B/s = 6.8 s.
+  EXPECT_LT(r.seconds, 12.0);
+
+  UploadConfig fixed;
+  fixed.max_retransmit_timeout_ms = fixed.retransmit_timeout_ms;  // no measuring, no backing off
+  auto rx2 = std::make_unique<UploadReceiver>();
+  const auto f = run_sim_upload(traj, 100, 1, fixed, kSlow, 6, *rx2, 600.0, queued);
+  EXPECT_TRUE(f.sender_state == UploadSenderState::kFailed || f.stats.retransmissions > 400u)
+      << "retransmissions " << f.stats.retransmissions;
 }
 
 TEST(SimUpload, RetriesExhaustedWhenTheLinkDropsEverything) {

@@ -182,15 +182,38 @@ void UploadSender::fail(UploadFailure why) {
   failure_ = why;
 }
 
-void UploadSender::mark_acked(std::uint16_t index) {
-  if (acked_[index]) return;
+bool UploadSender::mark_acked(std::uint16_t index, std::uint32_t now_ms, std::uint32_t& rtt_sample_ms) {
+  if (acked_[index]) return false;
   acked_[index] = true;
   ++acked_count_;
   // Only a chunk sent once says which send arrived (Karn): a retransmitted one may have been held
   // since its first copy, and chunks sent after that copy may still be on their way.
-  if (sends_[index] != 1) return;
+  if (sends_[index] != 1) return true;
   if (!any_acked_ || last_serial_[index] > max_acked_serial_) max_acked_serial_ = last_serial_[index];
   any_acked_ = true;
+  rtt_sample_ms = std::max(rtt_sample_ms, now_ms - last_send_ms_[index]);
+  return true;
+}
+
+void UploadSender::add_rtt_sample(std::uint32_t rtt_ms) {
+  // RFC 6298 section 2 in fixed point (Jacobson's): alpha 1/8, beta 1/4.
+  if (srtt8_ms_ == 0) {
+    srtt8_ms_ = std::max<std::uint32_t>(rtt_ms, 1) * 8;
+    rttvar4_ms_ = rtt_ms * 2;
+  } else {
+    const std::int64_t err = std::int64_t{rtt_ms} - srtt8_ms_ / 8;
+    srtt8_ms_ = static_cast<std::uint32_t>(std::max<std::int64_t>(8, std::int64_t{srtt8_ms_} + err));
+    const std::int64_t dev = (err < 0 ? -err : err) - rttvar4_ms_ / 4;
+    rttvar4_ms_ = static_cast<std::uint32_t>(std::max<std::int64_t>(0, std::int64_t{rttvar4_ms_} + dev));
+  }
+  backoff_ = 0;
+}
+
+std::uint32_t UploadSender::retransmit_timeout_ms() const {
+  const std::uint32_t ceiling = std::max(config_.max_retransmit_timeout_ms, config_.retransmit_timeout_ms);
+  std::uint64_t rto = std::max<std::uint64_t>(config_.retransmit_timeout_ms, srtt8_ms_ / 8 + rttvar4_ms_);
+  rto <<= std::min<std::uint8_t>(backoff_, 16);
+  return static_cast<std::uint32_t>(std::min<std::uint64_t>(rto, ceiling));
 }
 
 UploadOutgoing UploadSender::send_chunk(std::uint16_t index, std::uint32_t now_ms) {
@@ -230,8 +253,9 @@ std::optional<UploadOutgoing> UploadSender::poll(std::uint32_t now_ms) {
     return out;
   }
 
+  const std::uint32_t rto_ms = retransmit_timeout_ms();
   if (state_ == UploadSenderState::kVerifying) {
-    if (now_ms - verify_since_ms_ < config_.retransmit_timeout_ms) return std::nullopt;
+    if (now_ms - verify_since_ms_ < rto_ms) return std::nullopt;
     const auto last = static_cast<std::uint16_t>(total() - 1);
     if (sends_[last] >= config_.max_sends_per_chunk) {
       fail(UploadFailure::kRetriesExhausted);
@@ -245,13 +269,15 @@ std::optional<UploadOutgoing> UploadSender::poll(std::uint32_t now_ms) {
   for (std::uint16_t i = next_expected_; i < next_new_; ++i) {
     if (acked_[i]) continue;
     const bool lost = any_acked_ && last_serial_[i] < max_acked_serial_;
-    const bool timed_out = now_ms - last_send_ms_[i] >= config_.retransmit_timeout_ms;
+    const bool timed_out = now_ms - last_send_ms_[i] >= rto_ms;
     if (!lost && !timed_out) continue;
     if (sends_[i] >= config_.max_sends_per_chunk) {
       fail(UploadFailure::kRetriesExhausted);
       return std::nullopt;
     }
     if (lost && !timed_out) ++stats_.fast_retransmissions;
+    // The link is slower than the timeout thought: back off until an ack gives a new sample.
+    if (timed_out && !lost && i == next_expected_ && backoff_ < 16) ++backoff_;
     return send_chunk(i, now_ms);
   }
   if (next_new_ < total() && next_new_ - next_expected_ < window_) return send_chunk(next_new_++, now_ms);
@@ -266,12 +292,18 @@ void UploadSender::on_ack(const UploadAck& ack, std::uint32_t now_ms) {
 
   // Only chunks already sent can be held; anything else in the ack is stale or bogus.
   const std::uint16_t cumulative = std::min(ack.next_expected, next_new_);
-  for (std::uint16_t i = next_expected_; i < cumulative; ++i) mark_acked(i);
+  std::uint32_t rtt_sample_ms = 0;
+  bool sampled = false;
+  const auto acked = [&](std::uint16_t index) {
+    if (mark_acked(index, now_ms, rtt_sample_ms) && sends_[index] == 1) sampled = true;
+  };
+  for (std::uint16_t i = next_expected_; i < cumulative; ++i) acked(i);
   for (std::uint32_t bit = 0; bit < 32; ++bit) {
     const std::uint32_t index = std::uint32_t{ack.next_expected} + 1 + bit;
     if (index >= next_new_) break;
-    if ((ack.received_after >> bit) & 1u) mark_acked(static_cast<std::uint16_t>(index));
+    if ((ack.received_after >> bit) & 1u) acked(static_cast<std::uint16_t>(index));
   }
+  if (sampled) add_rtt_sample(rtt_sample_ms);
   while (next_expected_ < total() && acked_[next_expected_]) ++next_expected_;
   if (next_expected_ == total()) {
     state_ = UploadSenderState::kVerifying;

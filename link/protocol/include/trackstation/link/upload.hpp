@@ -130,8 +130,9 @@ inline constexpr std::uint16_t kMaxUploadWindow = 33;
 
 struct UploadConfig {
   std::uint16_t window = 32;                  ///< chunks in flight at most (indices next_expected ..)
-  std::uint32_t retransmit_timeout_ms = 200;  ///< a chunk unacknowledged this long is sent again
-  std::uint16_t max_sends_per_chunk = 20;     ///< then the upload fails (kRetriesExhausted); Begin too
+  std::uint32_t retransmit_timeout_ms = 200;  ///< the least retransmit timeout (UploadSender: adaptive)
+  std::uint32_t max_retransmit_timeout_ms = 3000;  ///< the timeout's ceiling, measured and backed off
+  std::uint16_t max_sends_per_chunk = 20;          ///< then the upload fails (kRetriesExhausted); Begin too
   std::uint32_t begin_retry_ms = 200;         ///< UploadBegin repeated until acknowledged
   std::uint32_t overall_timeout_ms = 60000;   ///< the whole upload, from the first poll
 };
@@ -157,11 +158,17 @@ struct UploadOutgoing {
 /// Station end of one upload (make a new sender, with a new upload_id, for the next upload).
 ///
 ///   kBeginning: UploadBegin, repeated every begin_retry_ms until the first UploadAck of this id.
-///   kSending:   chunks next_expected .. next_expected + window - 1; a chunk is sent again when
-///               retransmit_timeout_ms have passed since its last send, or at once when an ack shows
+///   kSending:   chunks next_expected .. next_expected + window - 1; a chunk is sent again when the
+///               retransmit timeout has passed since its last send, or at once when an ack shows
 ///               a chunk sent after it held but not it (the link keeps order: it was lost).
-///   kVerifying: everything acknowledged; waits for UploadResult. With no result for
-///               retransmit_timeout_ms it sends the last chunk again, and the robot repeats its result.
+///   kVerifying: everything acknowledged; waits for UploadResult. With no result for the
+///               retransmit timeout it sends the last chunk again, and the robot repeats its result.
+/// The retransmit timeout follows the link (RFC 6298's estimator): each ack that holds chunks sent
+/// once gives one round-trip sample, the oldest of them (it waited longest for the robot's every-8th
+/// ack); the timeout is srtt + 4 rttvar, at least retransmit_timeout_ms. Each timeout of the oldest
+/// unacknowledged chunk doubles it until the next sample (retransmitted chunks give none, Karn's
+/// rule), at most max_retransmit_timeout_ms. A fixed timeout shorter than a slow link's round trip
+/// resends the whole window every period, which queues more and slows the link further.
 ///   kDone:      result ok with the same hash.  kFailed: see failure().
 /// A chunk (or the Begin) that would need more than max_sends_per_chunk sends fails the upload
 /// (kRetriesExhausted); overall_timeout_ms after the first poll it fails with kTimeout. Acks and
@@ -187,11 +194,17 @@ class UploadSender {
   std::uint16_t total() const { return static_cast<std::uint16_t>(samples_.size()); }
   std::uint8_t upload_id() const { return upload_id_; }
   const UploadSenderStats& stats() const { return stats_; }
+  /// The retransmit timeout in force now [ms].
+  std::uint32_t retransmit_timeout_ms() const;
+  /// The smoothed round trip of chunks [ms]; 0 before the first sample.
+  std::uint32_t smoothed_rtt_ms() const { return srtt8_ms_ / 8; }
 
  private:
   bool finished() const { return state_ == UploadSenderState::kDone || state_ == UploadSenderState::kFailed; }
   void fail(UploadFailure why);
-  void mark_acked(std::uint16_t index);
+  /// True when this ack is the chunk's first: then rtt_sample_ms holds its round trip if it was sent once.
+  bool mark_acked(std::uint16_t index, std::uint32_t now_ms, std::uint32_t& rtt_sample_ms);
+  void add_rtt_sample(std::uint32_t rtt_ms);
   UploadOutgoing send_chunk(std::uint16_t index, std::uint32_t now_ms);
 
   std::span<const TrajectorySampleWire> samples_;
@@ -213,6 +226,9 @@ class UploadSender {
   std::uint32_t send_serial_ = 0;       // +1 per chunk sent: the link's order of sends
   std::uint32_t max_acked_serial_ = 0;  // latest send (by serial) known to have arrived
   bool any_acked_ = false;
+  std::uint32_t srtt8_ms_ = 0;    // smoothed round trip x 8 (0: no sample yet)
+  std::uint32_t rttvar4_ms_ = 0;  // its mean deviation x 4
+  std::uint8_t backoff_ = 0;      // timeouts of the oldest chunk since the last sample (doublings)
   std::array<std::uint32_t, kMaxTrajectorySamples> last_send_ms_{};
   std::array<std::uint32_t, kMaxTrajectorySamples> last_serial_{};
   std::array<std::uint16_t, kMaxTrajectorySamples> sends_{};
