@@ -129,12 +129,12 @@ struct StartRun {
 inline constexpr std::uint16_t kMaxUploadWindow = 33;
 
 struct UploadConfig {
-  std::uint16_t window = 32;                  ///< chunks in flight at most (indices next_expected ..)
-  std::uint32_t retransmit_timeout_ms = 200;  ///< the least retransmit timeout (UploadSender: adaptive)
+  std::uint16_t window = 32;                       ///< chunks in flight at most (indices next_expected ..)
+  std::uint32_t retransmit_timeout_ms = 200;       ///< the least retransmit timeout (UploadSender: adaptive)
   std::uint32_t max_retransmit_timeout_ms = 3000;  ///< the timeout's ceiling, measured and backed off
   std::uint16_t max_sends_per_chunk = 20;          ///< then the upload fails (kRetriesExhausted); Begin too
-  std::uint32_t begin_retry_ms = 200;         ///< UploadBegin repeated until acknowledged
-  std::uint32_t overall_timeout_ms = 60000;   ///< the whole upload, from the first poll
+  std::uint32_t begin_retry_ms = 200;              ///< UploadBegin repeated until acknowledged
+  std::uint32_t overall_timeout_ms = 60000;        ///< the whole upload, from the first poll
 };
 
 enum class UploadSenderState : std::uint8_t { kBeginning, kSending, kVerifying, kDone, kFailed };
