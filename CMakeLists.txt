@@ -31,6 +31,10 @@ add_subdirectory(app)       # the trackstation and trackstation-robot-sim execut
 # through ExternalProject unless TS_BUILD_FIRMWARE is off.
 include(firmware/cross/superbuild.cmake)
 
+if(TS_BUILD_TESTS OR TS_BUILD_BENCHMARKS)
+  add_subdirectory(fixtures)  # test code shared by tests/ and bench/
+endif()
+
 if(TS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,30 +1,25 @@
 # Benchmarks: their own targets, not run by ctest. See docs/performance.md for the commands.
 add_executable(ts_core_bench core_bench.cpp)
-target_link_libraries(ts_core_bench PRIVATE ts::core benchmark::benchmark)
-target_include_directories(ts_core_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/core)
+target_link_libraries(ts_core_bench PRIVATE ts::core ts::fixtures benchmark::benchmark)
 ts_set_warnings(ts_core_bench)
 
-# Link (issue 3): deframer throughput, the simulated 2,000-sample upload, the telemetry link budget.
+# Link: deframer throughput, the simulated 2,000-sample upload, the telemetry link budget.
 add_executable(ts_link_bench link_bench.cpp)
-target_link_libraries(ts_link_bench PRIVATE ts::link_protocol benchmark::benchmark)
-target_include_directories(ts_link_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/link)
+target_link_libraries(ts_link_bench PRIVATE ts::link_protocol ts::fixtures benchmark::benchmark)
 ts_set_warnings(ts_link_bench)
 
-# Logs and reports (issue 4): a one-hour 100 Hz log written, read and reported (docs/performance.md).
+# Logs and reports: a one-hour 100 Hz log written, read and reported (docs/performance.md).
 add_executable(ts_report_bench report_bench.cpp)
 target_link_libraries(ts_report_bench PRIVATE ts::core ts::logs ts_ui Qt6::Widgets)
 ts_set_warnings(ts_report_bench)
 
-# GUI (issue 5): the live plots with an hour of 100 Hz telemetry: append per sample, replots.
+# GUI: the live plots with an hour of 100 Hz telemetry: append per sample, replots.
 add_executable(ts_ui_bench ui_bench.cpp)
-target_link_libraries(ts_ui_bench PRIVATE ts_ui ts::core QCustomPlotQt6::QCustomPlotQt6 Qt6::Widgets
+target_link_libraries(ts_ui_bench PRIVATE ts_ui ts::core ts::fixtures QCustomPlotQt6::QCustomPlotQt6 Qt6::Widgets
                       benchmark::benchmark)
-target_include_directories(ts_ui_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/ui_plots
-                           ${CMAKE_CURRENT_SOURCE_DIR}/../tests/core)
 ts_set_warnings(ts_ui_bench)
 
-# Sweeps (issue 7): the 50 x 50 gain sweep of the paper square on the robot plant, 1..N threads.
+# Sweeps: the 50 x 50 gain sweep of the paper square on the robot plant, 1..N threads.
 add_executable(ts_sweep_bench sweep_bench.cpp)
-target_link_libraries(ts_sweep_bench PRIVATE ts::core)
-target_include_directories(ts_sweep_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/core)
+target_link_libraries(ts_sweep_bench PRIVATE ts::core ts::fixtures)
 ts_set_warnings(ts_sweep_bench)

@@ -1,8 +1,8 @@
-// Core benchmarks (issue 2, item 15): ideal-plant control steps per second, robot-plant simulated
+// Core benchmarks: ideal-plant control steps per second, robot-plant simulated
 // seconds per second, full paper-square runs per second.
 #include <benchmark/benchmark.h>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/runner.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// Link benchmarks (issue 3, items 3 and 11), figures in docs/performance.md ("Link (issue 3)"):
+// Link benchmarks, figures in docs/performance.md ("Link"):
 //   BM_DeframerThroughput  deframer decode throughput over a stream of telemetry frames [MB/s];
 //   BM_Upload2000          2,000 samples over the simulated link (115200 baud 8N1 each way, 10 ms radio
 //                          latency each way, frame loss and byte corruption as in the name), median of
@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "sim_link.hpp"
+#include "trackstation/fixtures/sim_link.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/upload.hpp"

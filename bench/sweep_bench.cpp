@@ -1,4 +1,4 @@
-// ts_sweep_bench: the sweep of issue 7's benchmark: a 50 x 50 grid of the linear law's scheduled
+// ts_sweep_bench: the sweep benchmark: a 50 x 50 grid of the linear law's scheduled
 // gains (zeta 0.05..2.5, g 1..50) on the paper square (80 s, 801 samples) on the robot plant
 // (wheel drives at 1 kHz, odometry), run with core::run_sweep on 1, 2, ... threads. Reports runs/s,
 // runs/s per thread and the speed-up over one thread, and checks the results are identical for every
@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <thread>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/sweep.hpp"
 
 int main(int argc, char** argv) {

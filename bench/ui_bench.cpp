@@ -14,7 +14,7 @@
 
 #include <qcustomplot.h>
 
-#include "synthetic_run.hpp"
+#include "trackstation/fixtures/square_run.hpp"
 #include "trackstation/ui/live_plots.hpp"
 
 namespace {

@@ -6,9 +6,10 @@ add_library(ts_formats STATIC
   src/table_csv.cpp
   src/json_writer.cpp
   src/trajectory_writer.cpp  # the trajectory file writer (the designer's Save)
-  src/controller_file.cpp  # a law and its parameters (issue 7: sweep's best set)
+  src/controller_file.cpp  # a law and its parameters (sweep's best set)
 )
 add_library(ts::formats ALIAS ts_formats)
 target_include_directories(ts_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ts_formats PUBLIC ts::core PRIVATE Qt6::Core)
+# Qt Core is public: json_reader.hpp's JsonObject is a view of a QJsonObject.
+target_link_libraries(ts_formats PUBLIC ts::core Qt6::Core)
 ts_set_warnings(ts_formats)

@@ -2,7 +2,8 @@
 # (no Widgets); ts_core for the run's types, link protocol for the trajectory hash, zlib for the CRC-32.
 add_library(ts_logs STATIC
   src/mcap_format.cpp
-  src/log_json.cpp
+  src/log_json.cpp           # the channels, their schemas, encode and decode with Qt JSON
+  src/log_json_fast.cpp      # hand-written decoders of telemetry and the header's samples
   src/log_writer.cpp
   src/log_reader.cpp
   src/run_log.cpp

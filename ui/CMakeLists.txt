@@ -19,7 +19,16 @@ add_library(ts_ui STATIC
   include/trackstation/ui/trajectory_designer.hpp
   src/designer/designer_model.cpp       # Design: validation, presets <-> trajectory documents
   src/designer/designer_preview.cpp     # path, feedforward and wheel plots with violations, list
-  src/designer/trajectory_designer.cpp  # the widget: editors, undo commands, files
+  src/designer/trajectory_designer.cpp  # the widget: general editors, validation, undo commands
+  src/designer/designer_files.cpp       # its actions, open, import, save, dialogs
+  src/designer/page.cpp                 # the preset page interface's helpers
+  src/designer/square_page.cpp          # one file per preset page
+  src/designer/arc_sequence_page.cpp
+  src/designer/segment_page.cpp
+  src/designer/figure_eight_page.cpp
+  src/designer/file_page.cpp
+  src/designer/spin_box.cpp             # exact values, drag sessions, no wheel without focus
+  src/designer/cells.cpp                # table cells: exact values behind text, parsing
 )
 add_library(ts::ui ALIAS ts_ui)
 target_include_directories(ts_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

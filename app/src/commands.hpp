@@ -25,7 +25,7 @@ int run_check(const QStringList& arguments);
 /// `trackstation run --port DEVICE|--simulated --trajectory FILE [options]`: a run on the robot.
 int run_run(const QStringList& arguments);
 
-/// `trackstation compare TRAJECTORY --controllers A,B,... --out DIR`: laws side by side (issue 7).
+/// `trackstation compare TRAJECTORY --controllers A,B,... --out DIR`: laws side by side.
 int run_compare(const QStringList& arguments);
 /// `trackstation sweep TRAJECTORY --controller NAME --param NAME=FROM:TO:STEP ... --out DIR`: gain sweeps.
 int run_sweep(const QStringList& arguments);

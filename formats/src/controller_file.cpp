@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 #include "trackstation/formats/json_writer.hpp"
 
 namespace ts::formats {

@@ -1,4 +1,4 @@
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 
 #include <QFile>
 #include <QJsonParseError>

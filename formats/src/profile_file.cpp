@@ -4,7 +4,7 @@
 #include <climits>
 #include <cstdio>
 
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 #include "trackstation/formats/json_writer.hpp"
 
 namespace ts::formats {

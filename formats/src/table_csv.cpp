@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
 
 namespace ts::formats {

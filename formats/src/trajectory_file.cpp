@@ -10,7 +10,7 @@
 #include <string_view>
 #include <variant>
 
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 #include "trackstation/core/angles.hpp"
 
 namespace ts::formats {

@@ -13,8 +13,8 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
-#include "log_json.hpp"
-#include "mcap_format.hpp"
+#include "trackstation/logs/log_json.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 #include "trackstation/logs/huge_pages.hpp"
 
 namespace ts::logs {

@@ -6,8 +6,8 @@
 #include <QFile>
 #include <QFileInfo>
 
-#include "log_json.hpp"
-#include "mcap_format.hpp"
+#include "trackstation/logs/log_json.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 
 namespace ts::logs {
 

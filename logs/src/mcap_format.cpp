@@ -1,4 +1,4 @@
-#include "mcap_format.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 
 #include <zlib.h>
 

@@ -10,6 +10,7 @@ InProcessTransport::InProcessTransport(InProcessConfig config, QObject* parent)
   if (config_.step_ms == 0) config_.step_ms = 1;
   timer_.setInterval(config_.speed > 0 ? config_.timer_interval_ms : 0);
   timer_.callOnTimeout(this, &InProcessTransport::on_timer);
+  wall_.start();
 }
 
 InProcessTransport::~InProcessTransport() = default;
@@ -19,7 +20,7 @@ bool InProcessTransport::open() {
   if (!system_) system_ = std::make_unique<firmware::host::HostSystem>(config_.system);
   open_ = true;
   unplugged_ = false;
-  wall_.start();
+  last_wall_ms_ = wall_ms();
   budget_ms_ = 0;
   if (config_.use_timer) timer_.start();
   return true;
@@ -73,7 +74,9 @@ void InProcessTransport::on_timer() {
   if (!system_) return;
   int steps = config_.max_steps_per_turn;
   if (config_.speed > 0) {
-    budget_ms_ += static_cast<double>(wall_.restart()) * config_.speed;
+    const std::int64_t now = wall_ms();
+    budget_ms_ += static_cast<double>(now - last_wall_ms_) * config_.speed;
+    last_wall_ms_ = now;
     steps = std::min(steps, static_cast<int>(budget_ms_ / config_.step_ms));
     budget_ms_ -= static_cast<double>(steps) * config_.step_ms;
     // Behind by more than one turn (the event loop was stalled): the lag is dropped, not caught up
@@ -81,6 +84,10 @@ void InProcessTransport::on_timer() {
     budget_ms_ = std::min(budget_ms_, static_cast<double>(config_.max_steps_per_turn) * config_.step_ms);
   }
   step(steps);
+}
+
+std::int64_t InProcessTransport::wall_ms() const {
+  return config_.wall_clock_ms ? config_.wall_clock_ms() : wall_.elapsed();
 }
 
 void InProcessTransport::unplug() {

@@ -362,7 +362,7 @@ TEST_F(Cli, CheckPlots) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// Control laws (issue 7): --controller, --controller-params.
+// Control laws: --controller, --controller-params.
 
 TEST_F(Cli, SimulateEveryControllerConverges) {
   for (const char* law : {"linear", "nonlinear", "kanayama", "periodic", "mpc", "pure-pursuit"}) {
@@ -428,7 +428,7 @@ TEST_F(Cli, BadControllerOptions) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// compare and sweep (issue 7).
+// compare and sweep.
 
 TEST_F(Cli, CompareWritesPlotsAndTables) {
   const QString out = path("cmp");

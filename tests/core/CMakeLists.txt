@@ -13,6 +13,6 @@ add_executable(ts_core_tests
   sweep_test.cpp
   sincos_test.cpp
 )
-target_link_libraries(ts_core_tests PRIVATE ts::core GTest::gtest_main)
+target_link_libraries(ts_core_tests PRIVATE ts::core ts::fixtures GTest::gtest_main)
 ts_set_warnings(ts_core_tests)
 gtest_discover_tests(ts_core_tests DISCOVERY_TIMEOUT 60)

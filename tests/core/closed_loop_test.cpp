@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/gain_design.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/core/runner.hpp"

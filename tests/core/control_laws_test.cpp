@@ -1,4 +1,4 @@
-// The laws behind TrackingController (issue 7): convergence on the paper's paths with the documented
+// The laws behind TrackingController: convergence on the paper's paths with the documented
 // gains, nonlinear == linear for small errors, the MPC's wheel-speed constraint, the box QP, the
 // registry's errors, and the float instantiations the firmware uses.
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/control_laws.hpp"
 #include "trackstation/core/controller_registry.hpp"
 #include "trackstation/core/metrics.hpp"

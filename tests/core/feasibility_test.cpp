@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

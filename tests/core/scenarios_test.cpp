@@ -1,10 +1,10 @@
-// Robustness scenarios (issue 7): ScenarioPlant equals RobotPlant without effects, and each effect
+// Robustness scenarios: ScenarioPlant equals RobotPlant without effects, and each effect
 // does what its documentation says.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/controller_registry.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/core/runner.hpp"

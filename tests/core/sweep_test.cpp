@@ -1,10 +1,10 @@
-// Sweeps (issue 7): the same result for any thread count, grid order and best point, refinement,
+// Sweeps: the same result for any thread count, grid order and best point, refinement,
 // random search from its seed, errors; and the comparison metrics on the ground truth.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/sweep.hpp"
 
 namespace ts::core {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "test_paths.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

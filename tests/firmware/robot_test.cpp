@@ -174,7 +174,7 @@ struct MatchCase {
   bool scheduled;
   double slip;  // constant slip fraction (both wheels), plus half of it extra on the left
   std::uint64_t seed;
-  const char* controller = "linear";  // the law selected by the parameters' controller id (issue 7)
+  const char* controller = "linear";  // the law selected by the parameters' controller id
 };
 
 /// The wire parameters of `law` with core's defaults (docs/controllers.md).

@@ -148,7 +148,7 @@ TEST(ByteRing, ManyBytesAtOnceTakeWhatFitsAndKeepOrderAcrossTheWrap) {
 }
 
 // The interrupt handler's form (uart_fifo.hpp): bytes handed one by one through push_from/pop_to with one
-// index update per call, against a plain queue, across every position of the wrap (issue 6).
+// index update per call, against a plain queue, across every position of the wrap.
 TEST(ByteRing, PushFromAndPopToTakeWhatFitsAndKeepOrderAcrossTheWrap) {
   hal::ByteRing<8> ring;
   std::deque<std::uint8_t> model;

@@ -34,7 +34,7 @@ ts_set_warnings(ts_firmware_emulated_tests)
 # station's upload needs (its 200 ms retransmit timer then floods the link and the upload fails).
 gtest_discover_tests(ts_firmware_emulated_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 
-# The cycle budget as a test, the issue's two targets: the outer control step (RobotApp::control_sample
+# The cycle budget as a test, its two targets: the outer control step (RobotApp::control_sample
 # less its frames) under 2000 Cortex-M4 cycles (the bound, P = 3), and all control and link work of
 # both applications at 100 Hz telemetry under 1 % of a 120 MHz core (the estimate, P = 2). Instruction
 # counts on the emulator are deterministic, so this is not a timing test. The whole second of the

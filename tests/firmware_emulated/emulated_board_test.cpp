@@ -159,7 +159,7 @@ TEST(EmulatedBoard, PaperSquareOverTheEmulatorsPtyTracksSimulateWithin1mm) {
   ASSERT_EQ(b.at("t").size(), 801u);
   for (std::size_t i = 0; i < 801; ++i) ASSERT_NEAR(a.at("t")[i], b.at("t")[i], 1e-9) << "row " << i;
 
-  // The bound: positions within 1 mm (single precision and the wire's 1 mm resolution on the
+  // The bound: positions within 1 mm (single precision and the wire's 1 mm resolution on the
   // target against double in core). The rest within what the host backend gets (docs/firmware.md):
   // half a wire unit plus two encoder counts.
   const double count_m = 2.0 * M_PI * 0.08 / (2000.0 * 30.0);

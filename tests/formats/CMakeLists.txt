@@ -9,8 +9,6 @@ add_executable(ts_formats_tests
 )
 get_filename_component(TS_FORMATS_TEST_RESOURCES "${CMAKE_CURRENT_SOURCE_DIR}/../../resources" ABSOLUTE)
 target_compile_definitions(ts_formats_tests PRIVATE TS_RESOURCES_DIR="${TS_FORMATS_TEST_RESOURCES}")
-# json_reader_test exercises the private JSON helper directly.
-target_include_directories(ts_formats_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../formats/src)
 target_link_libraries(ts_formats_tests PRIVATE ts::formats Qt6::Core GTest::gtest_main)
 ts_set_warnings(ts_formats_tests)
 gtest_discover_tests(ts_formats_tests DISCOVERY_TIMEOUT 60)

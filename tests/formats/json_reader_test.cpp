@@ -5,7 +5,7 @@
 #include <limits>
 #include <numbers>
 
-#include "json_reader.hpp"
+#include "trackstation/formats/json_reader.hpp"
 #include "test_support.hpp"
 
 namespace ts::formats::detail {

@@ -6,6 +6,6 @@ add_executable(ts_link_tests
   upload_test.cpp
   wire_test.cpp
 )
-target_link_libraries(ts_link_tests PRIVATE ts::link_protocol GTest::gtest_main)
+target_link_libraries(ts_link_tests PRIVATE ts::link_protocol ts::fixtures GTest::gtest_main)
 ts_set_warnings(ts_link_tests)
 gtest_discover_tests(ts_link_tests DISCOVERY_TIMEOUT 60)

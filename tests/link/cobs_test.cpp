@@ -126,7 +126,7 @@ Bytes reference_encode(const Bytes& in) {
   return out;
 }
 
-// cobs_encode copies four bytes at a time and finds the zeros among them with a mask (issue 6): every
+// cobs_encode copies four bytes at a time and finds the zeros among them with a mask: every
 // length, every alignment of input and output, and the bytes that defeat a naive zero-byte mask (0x01 above
 // a 0x00 borrows into it, 0x80 has only the top bit) give the reference's bytes.
 TEST(Cobs, WordAtATimeEncodeEqualsTheByteWiseReference) {

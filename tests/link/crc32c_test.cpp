@@ -57,7 +57,7 @@ std::uint32_t bitwise_crc32c(std::span<const std::uint8_t> bytes) {
   return c ^ kCrc32cXorOut;
 }
 
-// The sliced CRC loads four bytes as one little-endian word (issue 6): every start alignment and every
+// The sliced CRC loads four bytes as one little-endian word: every start alignment and every
 // length up to 40 bytes agree with the bitwise definition, and the compile-time path with the run-time one.
 TEST(Crc32c, UnalignedWordLoadsEqualTheBitwiseDefinition) {
   std::array<std::uint8_t, 48> buffer{};

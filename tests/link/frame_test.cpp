@@ -61,7 +61,7 @@ TEST(Frame, EncodesHeaderPayloadCrcThenDelimiter) {
   for (std::size_t i = 0; i + 1 < wire.size(); ++i) EXPECT_NE(wire[i], 0x00);
 }
 
-// The robot encodes its payloads in place and seals the frame around them (issue 6): the same bytes as
+// The robot encodes its payloads in place and seals the frame around them: the same bytes as
 // encode_raw_frame; too large a payload or too small an output is refused and writes nothing.
 TEST(Frame, SealAroundAPayloadInPlaceEqualsEncodeRawFrame) {
   const Header h{kProtocolVersion, MessageType::kTelemetryPose, address::robot(0), address::kStation, 77};

@@ -84,7 +84,7 @@ TEST(Messages, ParametersLayout) {
   const ParameterValues v{GainMode::kScheduled, 1.0f, -2.0f, 0.0f, 0x0102, 0x0304, 0x0506};
   EXPECT_EQ(payload_of(v), (Bytes{0x01, 0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x00, 0xC0, 0,
                                   0,    0,    0,    0x02, 0x01, 0x04, 0x03, 0x06, 0x05, 0x00}));
-  // The controller id at +19 (issue 7).
+  // The controller id at +19.
   const ParameterValues k{GainMode::kFixed, 1.0f,   -2.0f,  0.0f,
                           0x0102,           0x0304, 0x0506, ControllerId::kPurePursuit};
   EXPECT_EQ(payload_of(k).size(), 20u);

@@ -1,4 +1,4 @@
-// Trajectory upload (issue 3, items 1-3 and 9): message layouts and round trips, the trajectory hash,
+// Trajectory upload: message layouts and round trips, the trajectory hash,
 // the receiver's ack policy and checks, the sender's window, retransmissions, retries and timeouts,
 // StartRun's hash check, the heartbeat monitor, and seeded uploads over a simulated lossy, corrupting
 // link built from the real framing (sim_link.hpp).
@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "sim_link.hpp"
+#include "trackstation/fixtures/sim_link.hpp"
 #include "trackstation/link/crc32c.hpp"
 #include "trackstation/link/messages.hpp"
 
@@ -524,7 +524,7 @@ TEST(SimUpload, Lossless2000SamplesArriveExactly) {
   EXPECT_LT(r.seconds, 6.5);
 }
 
-// Issue 3 item 9: 100 seeded uploads, 5% frame loss and 0.1% byte corruption each way: all complete and
+// 100 seeded uploads, 5% frame loss and 0.1% byte corruption each way: all complete and
 // none accepts a corrupted trajectory (the robot's samples equal the station's, bit for bit).
 TEST(SimUpload, HundredSeededLossyUploadsAllCompleteUncorrupted) {
   std::uint64_t corrupted = 0, crc_errors = 0, lost = 0, retransmissions = 0;

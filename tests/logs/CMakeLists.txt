@@ -3,8 +3,6 @@ add_executable(ts_logs_tests
   log_test.cpp
   log_json_fast_test.cpp
 )
-# The CRC and field helpers are private to ts_logs; the tests use them directly.
-target_include_directories(ts_logs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../logs/src)
 target_link_libraries(ts_logs_tests PRIVATE ts::logs Qt6::Core GTest::gtest_main)
 ts_set_warnings(ts_logs_tests)
 gtest_discover_tests(ts_logs_tests DISCOVERY_TIMEOUT 60)

@@ -183,7 +183,7 @@ TEST(RunLog, AnExistingPathIsRefusedBeforeAnythingRuns) {
 
 }  // namespace
 
-// --- report and export (issue 4, items 4, 5 and 7) -------------------------------------------
+// --- report and export -------------------------------------------------------------------
 
 QByteArray read_all(const QString& path) {
   QFile f(path);

@@ -1,6 +1,5 @@
 // The reader's in-place fast paths (log_json.hpp: decode_telemetry_fast, decode_header_fast) agree
-// with the QJsonDocument path on everything they accept, and hand everything else back (issue 4,
-// item 8: report on an hour-long log).
+// with the QJsonDocument path on everything they accept, and hand everything else back.
 
 #include <gtest/gtest.h>
 
@@ -16,7 +15,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
-#include "log_json.hpp"
+#include "trackstation/logs/log_json.hpp"
 
 namespace ts::logs {
 namespace {

@@ -9,7 +9,7 @@
 #include <QFile>
 #include <QTemporaryDir>
 
-#include "mcap_format.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
 

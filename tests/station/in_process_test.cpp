@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 #include <QCoreApplication>
-#include <QThread>
 
 #include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/link/station/session.hpp"
@@ -103,7 +102,7 @@ TEST(InProcess, ShortRunToFinished) {
 }
 
 TEST(InProcess, HoldAfterUploadWaitsForStart) {
-  // The GUI's separate Upload and Start (issue 5): kReady after the verified upload, nothing runs
+  // The GUI's separate Upload and Start: kReady after the verified upload, nothing runs
   // until start().
   InProcessTransport transport(fast());
   Session session(transport);
@@ -257,15 +256,18 @@ TEST(InProcess, AStalledEventLoopPausesTheSimulatedRobotInsteadOfFastForwardingI
   config.speed = 1.0;  // real time
   config.timer_interval_ms = 0;
   config.max_steps_per_turn = 10;  // 50 ms of robot time per event-loop turn at most
+  std::int64_t wall_ms = 0;        // a fake wall clock: the stall takes no time
+  config.wall_clock_ms = [&wall_ms] { return wall_ms; };
   InProcessTransport transport(config);
   ASSERT_TRUE(transport.open());
   QCoreApplication::processEvents();
   const std::uint64_t t0 = transport.now_ms();
-  QThread::msleep(1000);  // the event loop is stalled for 1 s of wall clock
+  wall_ms += 1000;  // the event loop is stalled for 1 s of wall clock
   for (int i = 0; i < 50; ++i) QCoreApplication::processEvents();
-  // Catching up would run the whole second in 50 ms bursts; dropped, the robot moved on by about
-  // one burst plus the wall time the 50 turns took.
-  EXPECT_LT(transport.now_ms() - t0, 700u);
+  // Catching up would run the whole second in 50 ms bursts; dropped, the robot moves on by one
+  // burst and the one turn's worth of lag kept, and no further while the wall clock stands still.
+  EXPECT_GE(transport.now_ms() - t0, 50u);
+  EXPECT_LE(transport.now_ms() - t0, 100u);
   transport.close();
 }
 

@@ -1,4 +1,4 @@
-# Live plots, telemetry buffer and replay timeline (issue 5): a QApplication on the offscreen
+# Live plots, telemetry buffer and replay timeline: a QApplication on the offscreen
 # platform (custom main), real widgets driven with QTest.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
 add_executable(ts_ui_plots_tests
@@ -7,8 +7,7 @@ add_executable(ts_ui_plots_tests
   live_plots_test.cpp
   replay_timeline_test.cpp
 )
-target_include_directories(ts_ui_plots_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../core)
-target_link_libraries(ts_ui_plots_tests PRIVATE ts_ui ts::core ts::link_protocol QCustomPlotQt6::QCustomPlotQt6
+target_link_libraries(ts_ui_plots_tests PRIVATE ts_ui ts::fixtures ts::core ts::link_protocol QCustomPlotQt6::QCustomPlotQt6
                       Qt6::PrintSupport Qt6::Widgets Qt6::Test GTest::gtest)
 ts_set_warnings(ts_ui_plots_tests)
 gtest_discover_tests(ts_ui_plots_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

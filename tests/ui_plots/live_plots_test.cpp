@@ -15,7 +15,7 @@
 
 #include <qcustomplot.h>
 
-#include "synthetic_run.hpp"
+#include "trackstation/fixtures/square_run.hpp"
 
 namespace ts::ui {
 namespace {

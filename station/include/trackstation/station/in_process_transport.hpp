@@ -14,6 +14,8 @@
 //
 // Thread: the Qt main thread (see link/station's transport.hpp).
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 
 #include <QElapsedTimer>
@@ -31,6 +33,8 @@ struct InProcessConfig {
   int timer_interval_ms = 5;     ///< [ms] wall clock between timer turns (speed > 0)
   int max_steps_per_turn = 200;  ///< bounds one event-loop turn (keeps the loop responsive)
   bool use_timer = true;         ///< false: nothing moves unless the owner calls step() (tests)
+  /// [ms] the wall clock the timer's turns are measured on; empty: a QElapsedTimer (tests give a fake)
+  std::function<std::int64_t()> wall_clock_ms;
 };
 
 class InProcessTransport final : public link::station::Transport {
@@ -64,7 +68,10 @@ class InProcessTransport final : public link::station::Transport {
   bool unplugged_ = false;
   QString error_;
   QTimer timer_;
+  std::int64_t wall_ms() const;
+
   QElapsedTimer wall_;
+  std::int64_t last_wall_ms_ = 0;
   double budget_ms_ = 0;
 };
 

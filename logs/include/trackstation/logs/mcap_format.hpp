@@ -1,6 +1,6 @@
 #pragma once
 // The MCAP container's bytes (https://mcap.dev/spec): magic, opcodes, little-endian fields, CRC-32.
-// Private to ts_logs.
+// The log writer and reader build on it; tests check it against the spec's values.
 
 #include <array>
 #include <cstddef>

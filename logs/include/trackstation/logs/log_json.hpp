@@ -1,5 +1,6 @@
 #pragma once
-// The messages' JSON (one compact object per message) and the channels' JSON Schemas. Private.
+// The messages' JSON (one compact object per message) and the channels' JSON Schemas, as the log
+// writer and reader use them (docs/log-format.md).
 
 #include <optional>
 #include <string>

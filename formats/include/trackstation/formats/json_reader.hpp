@@ -1,5 +1,5 @@
 #pragma once
-// Private helper shared by the trajectory and profile readers: a view of one JSON object that
+// The reader helper of the trajectory, profile and controller files: a view of one JSON object that
 // knows its JSON path ("$.path.segments[2]") and the file it came from, with typed getters that
 // throw FormatError(file, "<path>.<key>", reason) on the first problem.
 //
