@@ -2,8 +2,8 @@
 // seconds per second, full paper-square runs per second.
 #include <benchmark/benchmark.h>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/runner.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace {
 using namespace ts::core;

@@ -11,8 +11,8 @@
 #include <cstdlib>
 #include <thread>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/sweep.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 int main(int argc, char** argv) {
   using namespace ts::core;

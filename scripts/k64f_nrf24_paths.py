@@ -28,7 +28,7 @@ import cycle_budget as cb  # noqa: E402
 
 COND = re.compile(r"^b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)(\.[nw])?$")
 
-# Entry function and branch decisions of each path (A, C..G: docs/performance.md, "With the K64F drivers";
+# Entry function and branch decisions of each path (A, C..G: docs/cycle-budget.md, "The K64F drivers";
 # there is no B: the batch A starts is detached, the DMA raises CE and arms the pin at its end).
 PATHS = {
     "A_pin_rx_send_start_tx": ("PORTC_IRQHandler", "N" "NN" "TTT" "T" "T" "N" "NTTNN" "TT" "N"),

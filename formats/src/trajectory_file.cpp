@@ -10,8 +10,8 @@
 #include <string_view>
 #include <variant>
 
-#include "trackstation/formats/json_reader.hpp"
 #include "trackstation/core/angles.hpp"
+#include "trackstation/formats/json_reader.hpp"
 
 namespace ts::formats {
 

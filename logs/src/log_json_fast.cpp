@@ -8,8 +8,8 @@
 #include <QByteArray>
 #include <QJsonDocument>
 
-#include "trackstation/logs/log_json.hpp"
 #include "trackstation/logs/huge_pages.hpp"
+#include "trackstation/logs/log_json.hpp"
 
 namespace ts::logs {
 namespace json {

@@ -13,9 +13,9 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
+#include "trackstation/logs/huge_pages.hpp"
 #include "trackstation/logs/log_json.hpp"
 #include "trackstation/logs/mcap_format.hpp"
-#include "trackstation/logs/huge_pages.hpp"
 
 namespace ts::logs {
 namespace {

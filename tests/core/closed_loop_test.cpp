@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/gain_design.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/core/runner.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

@@ -7,12 +7,12 @@
 #include <random>
 #include <string>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/control_laws.hpp"
 #include "trackstation/core/controller_registry.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/core/mpc.hpp"
 #include "trackstation/core/runner.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

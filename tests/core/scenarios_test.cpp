@@ -4,11 +4,11 @@
 
 #include <cmath>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/controller_registry.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/core/runner.hpp"
 #include "trackstation/core/scenarios.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/core/sweep.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 
 namespace ts::core {
 namespace {

@@ -1,7 +1,7 @@
 // The firmware on the emulated Cortex-M4 (trackstation-mps2.elf in qemu-system-arm -M mps2-an386),
 // driven over a real pseudo-terminal: the paper square with `trackstation run` against
 // `trackstation simulate --plant robot`, the image's options (semihosting command line) and its start
-// without semihosting (defaults, real time). docs/firmware.md "Emulated board".
+// without semihosting (defaults, real time). docs/firmware-emulated.md.
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>

@@ -5,8 +5,8 @@
 #include <limits>
 #include <numbers>
 
-#include "trackstation/formats/json_reader.hpp"
 #include "test_support.hpp"
+#include "trackstation/formats/json_reader.hpp"
 
 namespace ts::formats::detail {
 namespace {

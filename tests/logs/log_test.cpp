@@ -9,9 +9,9 @@
 #include <QFile>
 #include <QTemporaryDir>
 
-#include "trackstation/logs/mcap_format.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 
 namespace ts::logs {
 namespace {

@@ -191,7 +191,8 @@ bool TrajectoryDesigner::save_file(const QString& path, QString* error) {
   }
   impl_->set_file_path(absolute);
   impl_->undo_stack->setClean();
-  if (impl_->committed_design.kind == DesignKind::kFile) impl_->apply_to_editors(impl_->committed_design);  // relative file
+  if (impl_->committed_design.kind == DesignKind::kFile)
+    impl_->apply_to_editors(impl_->committed_design);  // relative file
   return true;
 }
 

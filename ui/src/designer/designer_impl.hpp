@@ -70,8 +70,8 @@ struct TrajectoryDesigner::Impl : designer::PageHost {
 
   // Construction.
   void build();
-  QWidget* pose_row(designer::SpinBox*& x, designer::SpinBox*& y, designer::SpinBox*& theta, const char* prefix,
-                    designer::Field fx, designer::Field fy, designer::Field ftheta);
+  QWidget* pose_row(designer::SpinBox*& x, designer::SpinBox*& y, designer::SpinBox*& theta,
+                    const char* prefix, designer::Field fx, designer::Field fy, designer::Field ftheta);
   void build_actions();
 
   // Editing.

@@ -28,7 +28,16 @@ using formats::SegmentSpec;
 using formats::StraightSpec;
 using formats::TurnSpec;
 
-enum SegmentColumn : int { kColType, kColV, kColOmega, kColDuration, kColDistance, kColAngle, kColRate, kColCount };
+enum SegmentColumn : int {
+  kColType,
+  kColV,
+  kColOmega,
+  kColDuration,
+  kColDistance,
+  kColAngle,
+  kColRate,
+  kColCount
+};
 
 template <class... Fs>
 struct Overloaded : Fs... {
@@ -96,8 +105,9 @@ class SegmentPage : public PresetPage {
     layout->setContentsMargins(0, 4, 0, 0);
     table_ = new QTableWidget(0, kColCount);
     table_->setObjectName(QStringLiteral("segment_table"));
-    table_->setHorizontalHeaderLabels({tr("segment"), tr("v\n[m/s]"), tr("\u03c9\n[rad/s]"), tr("duration\n[s]"),
-                                       tr("distance\n[m]"), tr("angle\n[\u00b0]"), tr("rate\n[rad/s]")});
+    table_->setHorizontalHeaderLabels({tr("segment"), tr("v\n[m/s]"), tr("\u03c9\n[rad/s]"),
+                                       tr("duration\n[s]"), tr("distance\n[m]"), tr("angle\n[\u00b0]"),
+                                       tr("rate\n[rad/s]")});
     table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Interactive);
     table_->horizontalHeader()->setMinimumSectionSize(40);
     table_->horizontalHeader()->setStretchLastSection(true);
@@ -108,9 +118,9 @@ class SegmentPage : public PresetPage {
     table_->setSelectionBehavior(QAbstractItemView::SelectRows);
     table_->setSelectionMode(QAbstractItemView::SingleSelection);
     table_->setMinimumHeight(180);
-    table_->setToolTip(
-        tr("Straight: v and its duration or distance. Arc: v, \u03c9, duration. Turn in place: angle and rate. "
-           "Heading change: an instant jump of the reference heading (the paper's square corners)."));
+    table_->setToolTip(tr(
+        "Straight: v and its duration or distance. Arc: v, \u03c9, duration. Turn in place: angle and rate. "
+        "Heading change: an instant jump of the reference heading (the paper's square corners)."));
     layout->addWidget(table_, 1);
     QObject::connect(table_, &QTableWidget::itemChanged, host_.context(), [this] {
       if (!host_.applying()) host_.edit(tr("Edit segment"));

@@ -224,7 +224,8 @@ std::optional<Design> TrajectoryDesigner::Impl::read_editors(std::string* error)
   if (robot_enabled->isChecked()) {
     const formats::PoseValue shown{robot_x->exact_value(), robot_y->exact_value(),
                                    AngleValue::from_deg(robot_theta->exact_value())};
-    d.robot_initial = read_pose(robot_x, robot_y, robot_theta, committed_design.robot_initial.value_or(shown));
+    d.robot_initial =
+        read_pose(robot_x, robot_y, robot_theta, committed_design.robot_initial.value_or(shown));
   } else {
     d.robot_initial.reset();
   }
@@ -358,7 +359,8 @@ void TrajectoryDesigner::Impl::apply_to_editors(const Design& d) {
 
 void TrajectoryDesigner::Impl::refresh_preview() {
   try {
-    trajectory = formats::sample_trajectory_document(to_document(committed_design), sample_path_name()).trajectory;
+    trajectory =
+        formats::sample_trajectory_document(to_document(committed_design), sample_path_name()).trajectory;
   } catch (const std::exception& e) {
     // Cannot happen for a committed design (it was sampled before), except when a table's CSV
     // vanished since: keep the previous samples and say so.
