@@ -7,9 +7,10 @@ target_link_libraries(ts_logs_tests PRIVATE ts::logs Qt6::Core GTest::gtest_main
 ts_set_warnings(ts_logs_tests)
 gtest_discover_tests(ts_logs_tests DISCOVERY_TIMEOUT 60)
 
-# CLI: simulate --log and run --log, with the real trackstation executable.
+# CLI: simulate --log, run --log, report, export and replay, with the real trackstation executable.
 add_executable(ts_logs_cli_tests
   log_cli_test.cpp
+  replay_cli_test.cpp
 )
 target_link_libraries(ts_logs_cli_tests PRIVATE ts::logs ts::test_support Qt6::Core GTest::gtest_main)
 target_compile_definitions(ts_logs_cli_tests PRIVATE
@@ -28,15 +29,13 @@ add_test(NAME logs_mcap_validity
 set_tests_properties(logs_mcap_validity PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 
-# Replay (item 6): ReplayTransport/ReplayPlayer over logs written by the real executable, and the
-# replay command.
+# Replay: ReplayTransport/ReplayPlayer over a simulate log and a run log written in the test
+# (the run through the composition root, ts_station, to the in-process robot).
 add_executable(ts_logs_replay_tests
   replay_test.cpp
 )
-target_link_libraries(ts_logs_replay_tests PRIVATE ts::logs_station ts::test_support Qt6::Core GTest::gtest_main)
-target_compile_definitions(ts_logs_replay_tests PRIVATE
-  TS_TRACKSTATION_EXE="$<TARGET_FILE:trackstation>"
-  TS_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
-add_dependencies(ts_logs_replay_tests trackstation)
+target_link_libraries(ts_logs_replay_tests PRIVATE ts::logs_station ts::station ts::formats ts::core ts::test_support
+                      Qt6::Core GTest::gtest_main)
+target_compile_definitions(ts_logs_replay_tests PRIVATE TS_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 ts_set_warnings(ts_logs_replay_tests)
 gtest_discover_tests(ts_logs_replay_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

@@ -1,6 +1,7 @@
-// Replay (logs::ReplayTransport, logs::ReplayPlayer, trackstation replay): logs written by the real
-// `simulate --log` and `run --simulated --log`, replayed through link::station::Session, compared
-// with the logged telemetry channel. Time moves only by explicit calls (use_timer = false).
+// Replay (logs::ReplayTransport, logs::ReplayPlayer): a simulate log and a run log written in this
+// process as `simulate --log` and `run --simulated --log` write them, replayed through
+// link::station::Session, compared with the logged telemetry channel. Time moves only by explicit
+// calls (use_timer = false). The replay command is tested with the CLI (replay_cli_test.cpp).
 
 #include <gtest/gtest.h>
 
@@ -16,8 +17,20 @@
 #include <QFileInfo>
 #include <QTemporaryDir>
 
+#include <QCoreApplication>
+
+#include "trackstation/core/controller.hpp"
+#include "trackstation/core/plant.hpp"
+#include "trackstation/core/robot_profile.hpp"
+#include "trackstation/core/runner.hpp"
+#include "trackstation/formats/profile_file.hpp"
+#include "trackstation/formats/trajectory_file.hpp"
+#include "trackstation/link/station/run_procedure.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/replay.hpp"
+#include "trackstation/logs/run_log.hpp"
+#include "trackstation/station/connection.hpp"
+#include "trackstation/station/run.hpp"
 #include "trackstation/test_support/test_support.hpp"
 
 namespace {
@@ -27,10 +40,71 @@ using ts::logs::LogContents;
 using ts::logs::ReplayPlayer;
 using ts::logs::ReplayPlayerConfig;
 using ts::logs::TelemetryRecord;
-using Result = ts::test_support::ProcessResult;
 
-Result run(const QStringList& args) {
-  return ts::test_support::run_process(QStringLiteral(TS_TRACKSTATION_EXE), args, 300000);
+/// The paper square (Section V) as `simulate` and `run` load it.
+ts::formats::TrajectoryFile paper_square_file() {
+  return ts::formats::load_trajectory_file(TS_RESOURCES_DIR "/trajectories/paper_square.json");
+}
+
+/// What `simulate --plant robot --seed 3 --log PATH` writes: the closed-loop run on core's robot
+/// plant, with the paper's gains, and its header.
+void write_simulate_log(const QString& path) {
+  const ts::formats::TrajectoryFile file = paper_square_file();
+  const ts::core::Trajectory& trajectory = file.trajectory;
+  const ts::core::RobotProfile profile;
+  const ts::core::Pose initial = trajectory.robot_initial.value_or(trajectory.samples.front().pose());
+  ts::core::RobotPlant plant(profile, 3);
+  ts::core::LinearTrackingController controller{ts::core::FixedGains{}};
+  const ts::core::RunResult result =
+      ts::core::run_closed_loop(trajectory, controller, plant, initial, profile.geometry);
+  ts::logs::LogHeader h;
+  h.source = "simulate";
+  h.time_base = "simulated";
+  h.transport = "robot plant";
+  h.profile_json = ts::formats::profile_to_json(profile);
+  ts::logs::set_law(h, "linear", ts::core::FixedGains{}, ts::core::ControllerParameters{});
+  h.trajectory_name = file.name;
+  h.sample_time_s = trajectory.sample_time_s;
+  h.trajectory = ts::logs::trajectory_points(trajectory);
+  h.trajectory_hash = ts::logs::trajectory_hash_text(trajectory);
+  h.seed = 3;
+  h.initial_x_m = initial.x_m;
+  h.initial_y_m = initial.y_m;
+  h.initial_theta_rad = initial.theta_rad;
+  ts::logs::write_simulation_log(path, h, result);
+}
+
+/// What `run --simulated --seed 2 --log PATH` writes: the paper square over the link to the
+/// in-process robot (the firmware on the host HAL), as fast as possible, through the composition root.
+void write_run_log(const QString& path) {
+  if (QCoreApplication::instance() == nullptr) {
+    static int argc = 1;
+    static char name[] = "ts_logs_replay_tests";
+    static char* argv[] = {name, nullptr};
+    new QCoreApplication(argc, argv);  // the transport's and the session's timers; lives to the end
+  }
+  ts::station::ConnectionSpec spec;
+  spec.kind = ts::station::ConnectionSpec::Kind::kSimulated;
+  spec.simulated.speed = 0;
+  spec.simulated.seed = 2;
+  QString error;
+  const auto connection = ts::station::Connection::make(spec, &error);
+  ASSERT_TRUE(connection) << error.toStdString();
+  const ts::formats::TrajectoryFile file = paper_square_file();
+  ts::station::RunRequest request;
+  request.trajectory = file.trajectory;
+  request.name = QString::fromStdString(file.name);
+  ts::station::RunOptions options;
+  options.log_path = path;
+  const auto run = ts::station::Run::make(*connection, request, options, &error);
+  ASSERT_TRUE(run) << error.toStdString();
+  std::optional<bool> ok;
+  QObject::connect(&run->procedure(), &ts::link::station::RunProcedure::done,
+                   [&](bool o, const QString&) { ok = o; });
+  ASSERT_TRUE(run->procedure().begin());
+  ASSERT_TRUE(ts::test_support::wait_until([&] { return ok.has_value(); }, 120000));
+  ASSERT_TRUE(*ok);
+  ASSERT_TRUE(run->close_log(true, &error)) << error.toStdString();
 }
 
 QByteArray read_all(const QString& path) {
@@ -43,13 +117,8 @@ class Replay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new QTemporaryDir();
-    const QString square = QStringLiteral(TS_RESOURCES_DIR "/trajectories/paper_square.json");
-    const Result a =
-        run({"simulate", square, "--plant", "robot", "--seed", "3", "--quiet", "--log", sim_log()});
-    ASSERT_EQ(a.code, 0) << a.err.toStdString();
-    const Result b =
-        run({"run", "--simulated", "--trajectory", square, "--seed", "2", "--quiet", "--log", run_log()});
-    ASSERT_EQ(b.code, 0) << b.err.toStdString();
+    write_simulate_log(sim_log());
+    write_run_log(run_log());
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -230,9 +299,6 @@ TEST_F(Replay, SpeedOutsideTenthToTenIsRefused) {
   EXPECT_TRUE(p.set_speed(0.1));
   EXPECT_TRUE(p.set_speed(10.0));
   EXPECT_EQ(p.speed(), 10.0);
-  const Result r = run({"replay", sim_log(), "--speed", "11"});
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(r.err.contains("0.1..10")) << r.err.toStdString();
 }
 
 TEST_F(Replay, StepAdvancesExactlyOneSampleAndPauses) {
@@ -282,36 +348,6 @@ TEST_F(Replay, ACutLogReplaysWhatItHoldsAndBadFilesAreRefused) {
   }
   EXPECT_THROW(p.open(text), ts::logs::LogError);
   EXPECT_THROW(p.open(path("missing.mcap")), ts::logs::LogError);
-  for (const QString& bad : {text, path("missing.mcap")}) {
-    const Result r = run({"replay", bad, "--csv", path("bad.csv")});
-    EXPECT_EQ(r.code, 2) << r.err.toStdString();
-    EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
-    EXPECT_TRUE(r.err.contains(QFileInfo(bad).fileName())) << r.err.toStdString();
-  }
-  EXPECT_FALSE(QFileInfo::exists(path("bad.csv")));
-}
-
-TEST_F(Replay, CliCsvOfARunLogIsExportsCsvAndFromToSelects) {
-  const Result e = run({"export", run_log(), "--csv", path("export.csv"), "--quiet"});
-  ASSERT_EQ(e.code, 0) << e.err.toStdString();
-  const Result r = run({"replay", run_log(), "--csv", path("replay.csv"), "--report", path("report")});
-  ASSERT_EQ(r.code, 0) << r.err.toStdString();
-  EXPECT_EQ(read_all(path("replay.csv")), read_all(path("export.csv")));
-  EXPECT_TRUE(QFileInfo::exists(path("report/metrics.json")));
-  EXPECT_TRUE(r.out.contains("801 samples decoded from")) << r.out.toStdString();
-  EXPECT_TRUE(r.out.contains("0 CRC errors")) << r.out.toStdString();
-
-  const Result w = run({"replay", sim_log(), "--from", "10", "--to", "20", "--csv", path("window.csv")});
-  ASSERT_EQ(w.code, 0) << w.err.toStdString();
-  const QList<QByteArray> lines = read_all(path("window.csv")).trimmed().split('\n');
-  ASSERT_EQ(lines.size(), 1 + 101);  // header, t = 10.0 .. 20.0
-  EXPECT_TRUE(lines[1].startsWith("10,")) << lines[1].toStdString();
-  EXPECT_TRUE(lines.back().startsWith("20,")) << lines.back().toStdString();
-
-  const Result paced = run({"replay", run_log(), "--speed", "10", "--quiet"});  // 27 ms of wall clock
-  EXPECT_EQ(paced.code, 0) << paced.err.toStdString();
-  const Result both = run({"replay", run_log(), "--speed", "2", "--fast"});
-  EXPECT_EQ(both.code, 2);
 }
 
 }  // namespace
