@@ -30,6 +30,7 @@ add_subdirectory(app)       # the trackstation and trackstation-robot-sim execut
 # The Cortex-M4F firmware images: firmware/cross is its own CMake project (the ARM toolchain), built
 # through ExternalProject unless TS_BUILD_FIRMWARE is off.
 include(firmware/cross/superbuild.cmake)
+add_subdirectory(packaging)  # cmake --install, the desktop entry, icons, metainfo, man pages, cpack -G DEB
 
 if(TS_BUILD_TESTS OR TS_BUILD_BENCHMARKS)
   add_subdirectory(fixtures)  # test code shared by tests/ and bench/
