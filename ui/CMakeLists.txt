@@ -7,14 +7,21 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Svg SerialPort)  # SVG export of the pl
 
 # The Q_OBJECT headers are listed so AUTOMOC sees them.
 add_library(ts_ui STATIC
-  src/run_plots.cpp
+  src/plot_style.cpp            # the plot-style kit: colours, font, pens, padding, screen theme, SVG
+  src/run_plots.cpp             # run and trajectory plots: what they draw
+  src/run_plot_parts.cpp        # their parts: decimation, graphs, markers, printed axes and legends
+  src/run_plots_fit.cpp         # compact screen style, tick fitting
+  src/run_plots_output.cpp      # the link plot; PNG/SVG rendering and files
   src/report.cpp                # run report (plots, metrics.json, report.html), --fail-if thresholds, the run CSV
   src/comparison_plots.cpp      # compare and sweep: overlaid runs, metrics table image, heat map (QCPColorMap)
   include/trackstation/ui/telemetry_buffer.hpp
   include/trackstation/ui/live_plots.hpp
   include/trackstation/ui/replay_timeline.hpp
   src/telemetry_buffer.cpp      # columns + min/max envelope levels, bounded
-  src/live_plots.cpp            # XY, velocities, errors; cursor, follow, export
+  src/live_plots.cpp            # XY, velocities, errors: construction, theme, data in, export
+  src/live_plots_time.cpp       # cursor, follow mode, time range, mouse and keyboard
+  src/live_plots_draw.cpp       # the replot: series, marks, readout, XY path, glyph
+  src/plot_style_screen.cpp     # the kit's screen axes, legends, marks, export
   src/replay_timeline.cpp       # seek slider with events, play/pause, speed, step
   include/trackstation/ui/trajectory_designer.hpp
   src/designer/designer_model.cpp       # Design: validation, presets <-> trajectory documents
@@ -56,8 +63,14 @@ add_library(ts_gui STATIC
   src/window/gains_panel.cpp
   include/trackstation/ui/window/run_panel.hpp
   src/window/run_panel.cpp
+  include/trackstation/ui/window/banner.hpp
+  src/window/banner.cpp                # the message bar with actions
+  src/window/emergency_stop_filter.cpp # Esc / Space stop, whatever has focus
   include/trackstation/ui/window/main_window.hpp
-  src/window/main_window.cpp
+  src/window/main_window.cpp           # widgets, wiring, the run, the title
+  src/window/main_window_layout.cpp    # docks, first-start geometry and layout, settings
+  src/window/main_window_menus.cpp     # menus and their dialogs
+  src/window/main_window_replay.cpp    # replay of a log, the crash-log offer
 )
 add_library(ts::gui ALIAS ts_gui)
 target_include_directories(ts_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -12,24 +12,17 @@
 
 #include <qcustomplot.h>
 
-#include "plot_helpers.hpp"
+#include "plot_style.hpp"
 
 namespace ts::ui {
 namespace {
 
-const char* const kFont = "DejaVu Sans";
-const QColor kReference(40, 40, 40);
-const QColor kGrid(225, 225, 225);
-// Okabe-Ito, then a few more: one colour per compared law.
-const QColor kRunColors[] = {QColor(0, 114, 178),   QColor(213, 94, 0),  QColor(0, 158, 115),
-                             QColor(204, 121, 167), QColor(230, 159, 0), QColor(86, 180, 233),
-                             QColor(120, 120, 120), QColor(170, 0, 0)};
+const char* const kFont = plot::kFontFamily;
+const QColor& kReference = plot::kReference;
+const QColor& kGrid = plot::kGrid;
 
+using plot::run_color;
 using plot::to_qvector;
-
-QColor run_color(std::size_t i) {
-  return kRunColors[i % (sizeof(kRunColors) / sizeof(kRunColors[0]))];
-}
 
 void style_axis(QCPAxis* axis, const QString& label) {
   axis->setLabel(label);

@@ -26,6 +26,7 @@
 #include <QRect>
 #include <QSize>
 
+#include "trackstation/ui/window/banner.hpp"
 #include "trackstation/ui/window/station_controller.hpp"
 
 class QBoxLayout;
@@ -54,23 +55,6 @@ class LinkHealthPanel;
 class RobotPanel;
 class RunPanel;
 class EmergencyStopFilter;
-
-/// A message bar above the plots with optional action buttons; hidden until show_message().
-class Banner : public QWidget {
-  Q_OBJECT
- public:
-  explicit Banner(QWidget* parent = nullptr);
-  void show_message(const QString& text,
-                    const std::vector<std::pair<QString, std::function<void()>>>& actions = {});
-  void dismiss();
-  QString text() const;
-  bool shown() const { return !isHidden(); }
-  QPushButton* action_button(int index) const;
-
- private:
-  QLabel* label_;
-  std::vector<QPushButton*> buttons_;
-};
 
 struct WindowOptions {
   QSettings* settings = nullptr;  ///< required; not owned
