@@ -689,7 +689,13 @@ TEST_P(GuiLayoutTest, FirstStartLayoutShowsEveryPanelWithoutClipping) {
     const auto* s = window_->controller().session();
     return s != nullptr && s->stats().robot.rtt_last_ms.has_value() && s->stats().robot.rtt_mean_ms();
   }));
-  QTest::qWait(300);
+  // The panels refresh every 250 ms: the table at its widest once it shows all four round trips.
+  ASSERT_TRUE(wait_until([&] {
+    int shown = 0;
+    for (const QLabel* label : window_->link_panel().findChildren<QLabel*>())
+      shown += label->text().endsWith(QLatin1String(" ms")) ? 1 : 0;
+    return shown >= 4;
+  }));
   ASSERT_EQ(window_->size(), GetParam());
 
   for (const char* name : {"dock_connection", "dock_robot", "dock_link", "dock_run", "dock_designer"}) {
