@@ -1,8 +1,9 @@
 #pragma once
 // The run plots' parts (private to ts_ui): what run_plots.cpp, run_plots_fit.cpp and
-// run_plots_output.cpp draw with: series decimated to the pixel columns (min/max per column, the XY path at half a
-// pixel), graphs and curves with the kit's pens, markers, heading arrows, segment lines, and the
-// printed style of plot_style.hpp's kit (title row, boxed axes, legends, padded value ranges).
+// run_plots_output.cpp draw with: series decimated to the pixel columns (min/max per column, the
+// XY path at half a pixel), graphs and curves with the kit's pens, markers, heading arrows, segment
+// lines, and the printed style of plot_style.hpp's kit (title row, boxed axes, legends, padded
+// value ranges).
 //
 // Thread: the thread that owns the QCustomPlot.
 
