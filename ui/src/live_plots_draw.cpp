@@ -6,19 +6,6 @@
 #include <cmath>
 #include <limits>
 
-#include <QBuffer>
-#include <QFileDialog>
-#include <QFileInfo>
-#include <QHBoxLayout>
-#include <QKeyEvent>
-#include <QLabel>
-#include <QMenu>
-#include <QMessageBox>
-#include <QSaveFile>
-#include <QSplitter>
-#include <QToolButton>
-#include <QVBoxLayout>
-
 #include <qcustomplot.h>
 
 #include "live_plots_internal.hpp"

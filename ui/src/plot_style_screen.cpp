@@ -7,17 +7,6 @@
 #include <limits>
 
 #include <QBuffer>
-#include <QFileDialog>
-#include <QFileInfo>
-#include <QHBoxLayout>
-#include <QKeyEvent>
-#include <QLabel>
-#include <QMenu>
-#include <QMessageBox>
-#include <QSaveFile>
-#include <QSplitter>
-#include <QToolButton>
-#include <QVBoxLayout>
 
 #include <qcustomplot.h>
 

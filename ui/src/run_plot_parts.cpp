@@ -8,12 +8,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include <QBuffer>
-#include <QDir>
-#include <QFileInfo>
-#include <QFontMetricsF>
-#include <QSaveFile>
-
 #include <qcustomplot.h>
 
 #include "plot_style.hpp"

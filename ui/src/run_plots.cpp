@@ -6,12 +6,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include <QBuffer>
-#include <QDir>
-#include <QFileInfo>
-#include <QFontMetricsF>
-#include <QSaveFile>
-
 #include <qcustomplot.h>
 
 #include "plot_style.hpp"

@@ -8,11 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include <QBuffer>
-#include <QDir>
-#include <QFileInfo>
 #include <QFontMetricsF>
-#include <QSaveFile>
 
 #include <qcustomplot.h>
 

@@ -9,8 +9,6 @@
 
 #include <QBuffer>
 #include <QDir>
-#include <QFileInfo>
-#include <QFontMetricsF>
 #include <QSaveFile>
 
 #include <qcustomplot.h>

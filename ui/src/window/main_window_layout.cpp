@@ -4,24 +4,17 @@
 
 #include <cmath>
 
-#include <QAbstractSpinBox>
 #include <algorithm>
 
 #include <QApplication>
 #include <QBoxLayout>
-#include <QCloseEvent>
 #include <QDockWidget>
 #include <QFile>
-#include <QFileDialog>
 #include <QFileInfo>
 #include <QHBoxLayout>
-#include <QKeyEvent>
-#include <QKeySequenceEdit>
 #include <QLabel>
-#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
-#include <QPlainTextEdit>
 #include <QPushButton>
 #include <QScreen>
 #include <QScrollArea>
@@ -31,7 +24,6 @@
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
-#include <QTextEdit>
 #include <QVBoxLayout>
 #include <QWindow>
 

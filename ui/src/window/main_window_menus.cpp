@@ -3,36 +3,26 @@
 
 #include <cmath>
 
-#include <QAbstractSpinBox>
 #include <algorithm>
 
 #include <QApplication>
 #include <QBoxLayout>
-#include <QCloseEvent>
 #include <QDockWidget>
 #include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QHBoxLayout>
-#include <QKeyEvent>
-#include <QKeySequenceEdit>
 #include <QLabel>
-#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
-#include <QPlainTextEdit>
 #include <QPushButton>
-#include <QScreen>
 #include <QScrollArea>
 #include <QScrollBar>
 #include <QSettings>
-#include <QShowEvent>
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
-#include <QTextEdit>
 #include <QVBoxLayout>
-#include <QWindow>
 
 #include "trackstation/formats/profile_file.hpp"
 #include "trackstation/logs/log_writer.hpp"
