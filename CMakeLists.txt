@@ -32,6 +32,10 @@ add_subdirectory(app)       # the trackstation and trackstation-robot-sim execut
 include(firmware/cross/superbuild.cmake)
 add_subdirectory(packaging)  # cmake --install, the desktop entry, icons, metainfo, man pages, cpack -G DEB
 
+if(TS_BUILD_TESTS OR TS_BUILD_BENCHMARKS)
+  add_subdirectory(fixtures)  # test code shared by tests/ and bench/
+endif()
+
 if(TS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

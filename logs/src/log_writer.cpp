@@ -7,8 +7,8 @@
 #include <QFileInfo>
 #include <QLockFile>
 
-#include "log_json.hpp"
-#include "mcap_format.hpp"
+#include "trackstation/logs/log_json.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 
 namespace ts::logs {
 

@@ -11,9 +11,9 @@
 #include <QProcess>
 #include <QTemporaryDir>
 
-#include "mcap_format.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
+#include "trackstation/logs/mcap_format.hpp"
 
 namespace ts::logs {
 namespace {
