@@ -1,5 +1,6 @@
 # firmware/: the HAL (interfaces), the robot and bridge applications on it, and the host backend.
-# Board backends (mps2 for QEMU, k64f) are issue 6.
+# The board backends (firmware/board/mps2 for QEMU, firmware/board/k64f) build in the cross build
+# (firmware/cross), not here.
 add_subdirectory(hal)
 add_subdirectory(robot)
 add_subdirectory(bridge)

@@ -5,7 +5,7 @@
 # control law (in float), plus the start-up runtime and the board backends, which link the images
 # (<name>.elf and <name>.map in images/ of this build directory):
 #   firmware/board/k64f  robot-k64f.elf, bridge-k64f.elf (FRDM-K64F)
-#   firmware/board/mps2  the QEMU mps2-an386 image (issue 6, item 3)
+#   firmware/board/mps2  the QEMU mps2-an386 image
 cmake_minimum_required(VERSION 3.25)
 project(TrackStationFirmware VERSION 0.1.0 LANGUAGES C CXX ASM)
 

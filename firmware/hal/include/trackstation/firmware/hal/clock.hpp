@@ -2,7 +2,8 @@
 // HAL: the board's millisecond clock.
 //
 // Context: read by the main loop (the robot's and the bridge's tick) only. Never from an interrupt.
-// Backends: host (the simulator's own clock, moved by HostSystem::advance_ms); mps2, k64f: issue 6.
+// Backends: host (the simulator's own clock, moved by HostSystem::advance_ms); mps2 (TickClock, the
+// board's tick interrupt); k64f (PitClock, PIT channel 0).
 
 #include <cstdint>
 

@@ -196,7 +196,7 @@ constexpr std::uint8_t kS1Or = 1u << 3;
 constexpr std::uint8_t kS1Fe = 1u << 1;
 }  // namespace uart
 
-// --- UART0's FIFOs and idle-line interrupt (issue 6, the FIFO driver; Uart0Serial, uart_fifo.hpp).
+// --- UART0's FIFOs and idle-line interrupt (the FIFO driver: Uart0Serial, uart_fifo.hpp).
 // Sources: the register layout (offsets, bit positions, which fields are read-only or write-1-to-clear)
 // is NXP's MK64F12.h device header ("Reference manual: K64P144M120SF5RM, Rev. 2", UART_Type and the
 // UART_* bit-field macros); the FIFO depths are NXP's MK64F12_features.h (FSL_FEATURE_UART_FIFO_SIZEn:
@@ -394,7 +394,7 @@ inline void write_fixed(std::uintptr_t tcd_address, const TcdFixed& f) {
 }
 }  // namespace dma
 
-// --- UART0's transmitter on eDMA channel 8 (issue 6, the UART0 driver; channels 0..3 are the radio's).
+// --- UART0's transmitter on eDMA channel 8 (the UART0 driver; channels 0..3 are the radio's).
 // Sources: NXP's MK64F12.h device header ("Reference manual: K64P144M120SF5RM, Rev. 2"): the DMA request
 // source table (dma_request_source_t: UART0 Transmit = 3 on DMAMUX0), the interrupt numbers (DMA8_IRQn = 8),
 // UART_C5 (TDMAS [7]: "If C2[TIE] is set and S1[TDRE] is set, the TDRE DMA request signal is asserted to
