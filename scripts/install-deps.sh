@@ -33,8 +33,9 @@ PACKAGES=(
   qemu-system-arm
   # the scripts in scripts/ (cycle budget, driver path pricing, the package check)
   python3
-  # installing like a desktop application (packaging/): AppStream check, man pages, the .deb
-  appstream help2man dpkg-dev
+  # installing like a desktop application (packaging/): AppStream check, man pages, the .deb (CPack's DEB
+  # generator runs dpkg-shlibdeps and file)
+  appstream help2man dpkg-dev file
   # the external MCAP check (tests/logs): node + npm; the npm package unless node bundles npm (NodeSource's does)
   nodejs $(npm_package)
 )

@@ -3,6 +3,10 @@
 # trees, and the Debian package carries the files and the dependencies.
 find_program(TS_APPSTREAMCLI appstreamcli REQUIRED)
 find_program(TS_DPKG_DEB dpkg-deb REQUIRED)
+# CPack's DEB generator runs these itself for CPACK_DEBIAN_PACKAGE_SHLIBDEPS: found here so that configure
+# names them when missing (and scripts/check-packages.py sees them in CMakeCache.txt).
+find_program(TS_DPKG_SHLIBDEPS dpkg-shlibdeps REQUIRED)
+find_program(TS_FILE_UTILITY file REQUIRED)
 
 add_test(NAME install_metainfo_validates
          COMMAND "${TS_APPSTREAMCLI}" validate --no-net --explain
