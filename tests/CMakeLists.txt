@@ -17,3 +17,4 @@ add_subdirectory(gui)
 add_subdirectory(app)
 add_subdirectory(packages)  # the Debian package check (scripts/check-packages.py)
 add_subdirectory(firmware_emulated)  # the firmware in QEMU (mps2-an386) over a pty; the cycle budget
+add_subdirectory(install)  # cmake --install into a DESTDIR, the installed executables run from elsewhere

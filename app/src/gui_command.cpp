@@ -10,7 +10,6 @@
 #include <optional>
 
 #include <QApplication>
-#include <QScreen>
 #include <QSettings>
 #include <QTextStream>
 #include <QTimer>
@@ -55,7 +54,7 @@ GuiSettings parse_gui(const QStringList& arguments) {
   if (parser.isSet("baud")) s.baud = parse_baud(parser.value("baud"));
   if (parser.isSet("speed")) s.speed = parse_simulated_speed(parser, s.simulated);
   if (parser.isSet("trajectory")) {
-    s.trajectory = parser.value("trajectory");
+    s.trajectory = resolve_input(parser.value("trajectory"), QStringLiteral("trajectories"));
     require_file("--trajectory", s.trajectory);
   }
   s.autostart = parser.isSet("autostart");
@@ -100,7 +99,8 @@ void add_gui_options(QCommandLineParser& parser) {
        "DEVICE"},
       {"baud", "Baud rate for --port. Default: the last one used, else 115200.", "N"},
       {"speed", "--simulated only: N times real time. Default 1.", "N", "1"},
-      {"trajectory", "Load this trajectory file into the designer.", "FILE"},
+      {"trajectory",
+       "Load this trajectory file into the designer (or a bundled one by name, e.g. paper_square).", "FILE"},
       {"autostart", "Upload and start the trajectory once connected."},
       {"screenshot",
        "Save a picture of the window to this PNG: when the run ends (with --autostart), else once the window "
@@ -130,12 +130,9 @@ int run_gui(const QStringList& arguments) {
   options.simulated.speed = s.speed;
   // A scripted session does not stop for the crash-log question.
   options.offer_crash_log = !s.autostart && !s.quit_when_done;
+  // The first start's size (the docs' screenshot), as much of it as fits the screen's available area.
+  options.first_start_size = QSize(1600, 1000);
   ui::window::MainWindow window(options);
-  if (!settings->contains(QStringLiteral("window/geometry"))) {
-    const QScreen* screen = QApplication::primaryScreen();
-    const QSize avail = screen ? screen->availableSize() : QSize(1600, 1000);
-    window.resize(std::min(1600, avail.width()), std::min(1000, avail.height()));
-  }
   window.show();
 
   if (!s.trajectory.isEmpty()) {

@@ -22,7 +22,7 @@ TEST(BridgeApp, AnswersHelloAddressedToIt) {
 
 TEST(BridgeApp, CountsFramesBothWaysInLinkStatsOncePerSecond) {
   host::HostSystem system(host::HostSystemConfig{});
-  Station station(system);
+  Station station(system, link::address::robot(0), 0x5EED0001u, false);  // the bridge counts, unowned
   station.heartbeat_period_ms = 100;
   station.run_ms(3050);
   ASSERT_EQ(station.link_stats.size(), 3u);

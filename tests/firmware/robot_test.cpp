@@ -108,6 +108,38 @@ TEST(RobotApp, SaysHelloOnStartAndAnswersHelloAndHeartbeatsAt5Hz) {
   EXPECT_EQ(station.counters().lost_frames, 0u);
 }
 
+// Regression (issue 13): the robot answered a Hello with its Hello only, so a station that just
+// connected showed the robot's state as "unknown" until a run started. It answers with its Status too.
+TEST(RobotApp, AnswersHelloWithItsHelloAndItsStatus) {
+  host::HostSystem system(config());
+  Station station(system, kRobot, 0x5EED0001u, false);
+  station.run_ms(100);
+  EXPECT_TRUE(station.statuses.empty());  // nobody asked yet
+  ASSERT_TRUE(station.greet());
+  station.run_ms(100);
+  ASSERT_EQ(station.hellos.size(), 4u);  // both boot Hellos, the bridge's and the robot's answers
+  ASSERT_EQ(station.statuses.size(), 1u);
+  EXPECT_EQ(station.statuses.back().source, kRobot);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kIdle);
+  EXPECT_EQ(station.statuses.back().msg.faults, 0);
+  EXPECT_GE(station.statuses.back().at_ms, station.hellos.back().at_ms);  // after its Hello
+
+  // After a run the heartbeat loss aborted, the greeting says so, faults included.
+  const auto samples = wire_samples(paper_square());
+  load_and_start(station, samples);
+  station.run_ms(1000);
+  station.heartbeats = false;
+  ASSERT_TRUE(station.run_until([&] { return station.last_state() == link::RobotState::kAborted; }, 2000));
+  station.run_ms(1000);
+  const std::size_t before = station.statuses.size();
+  station.heartbeats = true;
+  ASSERT_TRUE(station.greet());  // the silence freed the robot at rest: the same station takes it again
+  station.run_ms(100);
+  ASSERT_EQ(station.statuses.size(), before + 1);
+  EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kAborted);
+  EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kHeartbeatTimeout);
+}
+
 TEST(RobotApp, SetParametersIsReadBackAndInvalidOnesAreRefused) {
   host::HostSystem system(config());
   Station station(system);
@@ -180,7 +212,7 @@ struct MatchCase {
   bool scheduled;
   double slip;  // constant slip fraction (both wheels), plus half of it extra on the left
   std::uint64_t seed;
-  const char* controller = "linear";  // the law selected by the parameters' controller id (issue 7)
+  const char* controller = "linear";  // the law selected by the parameters' controller id
 };
 
 /// The wire parameters of `law` with core's defaults (docs/controllers.md).

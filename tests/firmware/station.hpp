@@ -30,7 +30,10 @@ class Station {
   explicit Station(host::HostSystem& system, std::uint8_t robot = link::address::robot(0),
                    std::uint32_t station_id = 0x5EED0001u, bool greet_now = true)
       : system_(system), robot_(robot), station_id_(station_id) {
-    if (greet_now) greet();
+    if (greet_now) {
+      if (greet()) run_until([&] { return !statuses.empty(); }, 100);
+      statuses.clear();  // the Status that follows the answer: the tests look at what comes after
+    }
   }
 
   /// Hello with this station's id until the robot answers it: true when it assigned a session

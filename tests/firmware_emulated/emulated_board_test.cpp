@@ -1,7 +1,7 @@
 // The firmware on the emulated Cortex-M4 (trackstation-mps2.elf in qemu-system-arm -M mps2-an386),
 // driven over a real pseudo-terminal: the paper square with `trackstation run` against
 // `trackstation simulate --plant robot`, the image's options (semihosting command line) and its start
-// without semihosting (defaults, real time). docs/firmware.md "Emulated board".
+// without semihosting (defaults, real time). docs/firmware-emulated.md.
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
@@ -133,7 +133,7 @@ TEST(EmulatedBoard, PaperSquareOverTheEmulatorsPtyTracksSimulateWithin1mm) {
   // the host achieves: the emulated plant's double precision is soft-float), the handshake and upload
   // in real time. The failsafe (30 s of board time, >= 1.5 s of wall clock) keeps the test about the
   // firmware and the link, not about a loaded machine's scheduling: the station's heartbeats are on
-  // the wall clock (as with trackstation-robot-sim --speed, docs/firmware.md).
+  // the wall clock, the image's failsafe on the board's (docs/firmware.md, "Heartbeats").
   Emulator qemu({"--speed", "20", "--failsafe-ms", "30000", "--initial", "0,-0.5,0"});
   const auto pty = qemu.pty();
   ASSERT_TRUE(pty.has_value()) << qemu.output().toStdString();
@@ -159,7 +159,7 @@ TEST(EmulatedBoard, PaperSquareOverTheEmulatorsPtyTracksSimulateWithin1mm) {
   ASSERT_EQ(b.at("t").size(), 801u);
   for (std::size_t i = 0; i < 801; ++i) ASSERT_NEAR(a.at("t")[i], b.at("t")[i], 1e-9) << "row " << i;
 
-  // The bound: positions within 1 mm (single precision and the wire's 1 mm resolution on the
+  // The bound: positions within 1 mm (single precision and the wire's 1 mm resolution on the
   // target against double in core). The rest within what the host backend gets (docs/firmware.md):
   // half a wire unit plus two encoder counts.
   const double count_m = 2.0 * M_PI * 0.08 / (2000.0 * 30.0);

@@ -414,7 +414,12 @@ void RobotApp::on_hello(const link::Hello& hello, std::uint8_t from, std::uint32
   }
   owner_heard_ms_ = now_ms;
   send_hello(from, owner_id_, owner_address_);
-  if (dropped) transition(link::RobotState::kIdle, 0);
+  // The owner learns at once what the robot is doing (also after a reconnect).
+  if (dropped) {
+    transition(link::RobotState::kIdle, 0);
+  } else {
+    report_status(0);
+  }
 }
 
 void RobotApp::check_owner(std::uint32_t now_ms) {
