@@ -22,6 +22,7 @@ add_library(ts_ui STATIC
   src/live_plots_time.cpp       # cursor, follow mode, time range, mouse and keyboard
   src/live_plots_draw.cpp       # the replot: series, marks, readout, XY path, glyph
   src/plot_style_screen.cpp     # the kit's screen axes, legends, marks, export
+  src/plot_style_print.cpp      # the kit's printed axes, boxed frames, legends, title row
   src/replay_timeline.cpp       # seek slider with events, play/pause, speed, step
   include/trackstation/ui/trajectory_designer.hpp
   src/designer/designer_model.cpp       # Design: validation, presets <-> trajectory documents

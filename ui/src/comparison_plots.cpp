@@ -19,48 +19,9 @@ namespace {
 
 const char* const kFont = plot::kFontFamily;
 const QColor& kReference = plot::kReference;
-const QColor& kGrid = plot::kGrid;
 
 using plot::run_color;
 using plot::to_qvector;
-
-void style_axis(QCPAxis* axis, const QString& label) {
-  axis->setLabel(label);
-  axis->setLabelFont(QFont(kFont, 11));
-  axis->setTickLabelFont(QFont(kFont, 10));
-  axis->grid()->setPen(QPen(kGrid, 1));
-  axis->grid()->setZeroLinePen(QPen(QColor(190, 190, 190), 1));
-}
-
-/// Clears the plot, adds the title row; returns the grid below it.
-QCPLayoutGrid* reset(QCustomPlot& plot, const QString& title) {
-  plot.clearItems();
-  plot.clearPlottables();
-  plot.plotLayout()->clear();
-  plot.setAutoAddPlottableToLegend(false);
-  plot.setBackground(Qt::white);
-  plot.setAntialiasedElements(QCP::aeAll);
-  plot.setNotAntialiasedElements(QCP::aeGrid | QCP::aeAxes);
-  return plot::add_title_row(plot, new QCPTextElement(&plot, title, QFont(kFont, 13, QFont::Bold)));
-}
-
-QCPAxisRect* axis_rect(QCustomPlot& plot, const QString& x_label, const QString& y_label) {
-  auto* rect = new QCPAxisRect(&plot, true);
-  style_axis(rect->axis(QCPAxis::atBottom), x_label);
-  style_axis(rect->axis(QCPAxis::atLeft), y_label);
-  return rect;
-}
-
-QCPLegend* legend_in(QCPAxisRect* rect, Qt::Alignment alignment) {
-  auto* legend = new QCPLegend;
-  rect->insetLayout()->addElement(legend, alignment);
-  legend->setVisible(true);
-  legend->setFont(QFont(kFont, 10));
-  legend->setBrush(QBrush(QColor(255, 255, 255, 225)));
-  legend->setBorderPen(QPen(QColor(170, 170, 170), 1));
-  legend->setLayer("legend");
-  return legend;
-}
 
 QString title_of(const ComparisonPlotData& d, const char* what) {
   QString t = QString::fromStdString(d.trajectory_name) + ": " + what;
@@ -71,10 +32,10 @@ QString title_of(const ComparisonPlotData& d, const char* what) {
 }  // namespace
 
 void configure_comparison_xy_plot(QCustomPlot& plot, const ComparisonPlotData& data) {
-  QCPLayoutGrid* body = reset(plot, title_of(data, "paths"));
-  QCPAxisRect* rect = axis_rect(plot, "x [m]", "y [m]");
+  QCPLayoutGrid* body = plot::reset_plot(plot, title_of(data, "paths"));
+  QCPAxisRect* rect = plot::new_axis_rect(plot, "x [m]", "y [m]");
   body->addElement(0, 0, rect);
-  QCPLegend* legend = legend_in(rect, Qt::AlignTop | Qt::AlignRight);
+  QCPLegend* legend = plot::inset_legend(plot, rect, Qt::AlignTop | Qt::AlignRight);
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
   const auto grow = [&](const std::vector<double>& xs, const std::vector<double>& ys) {
     for (std::size_t i = 0; i < std::min(xs.size(), ys.size()); ++i) {
@@ -105,15 +66,15 @@ void configure_comparison_xy_plot(QCustomPlot& plot, const ComparisonPlotData& d
 }
 
 void configure_comparison_error_plot(QCustomPlot& plot, const ComparisonPlotData& data) {
-  QCPLayoutGrid* body = reset(plot, title_of(data, "tracking errors"));
-  QCPAxisRect* top = axis_rect(plot, "", "position error [m]");
-  QCPAxisRect* bottom = axis_rect(plot, "t [s]", "e3 [rad]");
+  QCPLayoutGrid* body = plot::reset_plot(plot, title_of(data, "tracking errors"));
+  QCPAxisRect* top = plot::new_axis_rect(plot, "", "position error [m]");
+  QCPAxisRect* bottom = plot::new_axis_rect(plot, "t [s]", "e3 [rad]");
   body->addElement(0, 0, top);
   body->addElement(1, 0, bottom);
   auto* group = new QCPMarginGroup(&plot);
   top->setMarginGroup(QCP::msLeft | QCP::msRight, group);
   bottom->setMarginGroup(QCP::msLeft | QCP::msRight, group);
-  QCPLegend* legend = legend_in(top, Qt::AlignTop | Qt::AlignRight);
+  QCPLegend* legend = plot::inset_legend(plot, top, Qt::AlignTop | Qt::AlignRight);
   for (std::size_t i = 0; i < data.runs.size(); ++i) {
     const ComparisonRun& r = data.runs[i];
     QCPGraph* g = plot.addGraph(top->axis(QCPAxis::atBottom), top->axis(QCPAxis::atLeft));
@@ -213,9 +174,9 @@ void configure_heat_map(QCustomPlot& plot, const HeatMapData& data) {
   const std::size_t nx = data.x_values.size(), ny = data.y_values.size();
   if (nx < 2 || ny < 2) throw std::invalid_argument("heat map: needs at least 2 values on each axis");
   if (data.values.size() != nx * ny) throw std::invalid_argument("heat map: values do not fill the grid");
-  QCPLayoutGrid* body = reset(plot, QString::fromStdString(data.title));
+  QCPLayoutGrid* body = plot::reset_plot(plot, QString::fromStdString(data.title));
   QCPAxisRect* rect =
-      axis_rect(plot, QString::fromStdString(data.x_label), QString::fromStdString(data.y_label));
+      plot::new_axis_rect(plot, QString::fromStdString(data.x_label), QString::fromStdString(data.y_label));
   body->addElement(0, 0, rect);
   rect->axis(QCPAxis::atBottom)->grid()->setVisible(false);
   rect->axis(QCPAxis::atLeft)->grid()->setVisible(false);

@@ -4,8 +4,8 @@
 // (comparison_plots.cpp), the live plots (live_plots*.cpp) and, through the run plots, the
 // designer's preview. Colours (Okabe-Ito hues, distinct for colour-blind readers), the font, pens,
 // the title row, value-range padding, the screen theme from a palette, and export to SVG.
-// Axis, legend and tick layout differ between printed reports (fixed sizes) and screen plots
-// (palette colours, compact type): run_plots.hpp's use_compact_style and fit_tick_counts.
+// Axes and legends come in two kinds: printed plots (white, fixed sizes, boxed axis rects) and screen
+// plots (palette colours, compact type; run_plots.hpp's use_compact_style and fit_tick_counts).
 //
 // Thread: the thread that owns the QCustomPlot (the GUI thread, or a headless command's main thread).
 
@@ -68,6 +68,21 @@ Theme theme_for(const QPalette& palette);
 /// The plot drawn at w x h into SVG (96 dpi, so browsers show it at w x h CSS pixels); empty when
 /// it cannot be rendered.
 QByteArray svg_bytes(QCustomPlot& plot, int w, int h, const QString& title, const QString& description);
+
+// ---- printed plots (run plots, report, compare, sweep): plot_style_print.cpp ---------------------
+
+/// Removes everything from the plot and gives it a title row; returns the (empty) grid below it.
+QCPLayoutGrid* reset_plot(QCustomPlot& plot, const QString& title);
+
+void style_axis(QCPAxis* axis, const QString& label);
+
+/// An axis rect with a boxed frame (top and right axes mirror bottom and left, without labels).
+QCPAxisRect* new_axis_rect(QCustomPlot& plot, const QString& x_label, const QString& y_label);
+
+QCPLegend* new_legend(QCustomPlot& plot);
+
+/// A legend inside the axis rect at `alignment`.
+QCPLegend* inset_legend(QCustomPlot& plot, QCPAxisRect* rect, Qt::Alignment alignment);
 
 // ---- screen plots (the live plots): plot_style_screen.cpp ----------------------------------------
 

@@ -64,18 +64,12 @@ void decimate_path(const std::vector<double>& x, const std::vector<double>& y, s
 
 QString title_text(const char* what, const std::string& name, const std::string& settings);
 
-/// Removes everything from the plot and gives it a title row; returns the (empty) grid below it.
-QCPLayoutGrid* reset_plot(QCustomPlot& plot, const QString& title);
-
-void style_axis(QCPAxis* axis, const QString& label);
-
-/// An axis rect with a boxed frame (top and right axes mirror bottom and left, without labels).
-QCPAxisRect* new_axis_rect(QCustomPlot& plot, const QString& x_label, const QString& y_label);
-
-QCPLegend* new_legend(QCustomPlot& plot);
-
-/// A legend inside the axis rect at `alignment`.
-QCPLegend* inset_legend(QCustomPlot& plot, QCPAxisRect* rect, Qt::Alignment alignment);
+// The printed plots' axes and legends: the plot-style kit's (plot_style.hpp).
+using plot::inset_legend;
+using plot::new_axis_rect;
+using plot::new_legend;
+using plot::reset_plot;
+using plot::style_axis;
 
 QCPGraph* add_graph(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<double>& keys,
                     const std::vector<double>& values, const QString& name, const QPen& graph_pen,
