@@ -29,6 +29,9 @@ int run_run(const QStringList& arguments);
 int run_compare(const QStringList& arguments);
 /// `trackstation sweep TRAJECTORY --controller NAME --param NAME=FROM:TO:STEP ... --out DIR`: gain sweeps.
 int run_sweep(const QStringList& arguments);
+/// `trackstation sweep-merge DIR... --out DIR`: the partial results of `sweep --shard K/N` joined.
+int run_sweep_merge(const QStringList& arguments);
+void add_sweep_merge_options(QCommandLineParser& parser);
 void add_compare_options(QCommandLineParser& parser);
 void add_sweep_options(QCommandLineParser& parser);
 

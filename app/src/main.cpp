@@ -47,6 +47,8 @@ const Command kCommands[] = {
      &ts::app::run_compare, &ts::app::add_compare_options},
     {"sweep", "a grid or random search over a law's gains on all cores: CSV, heat map, best set",
      &ts::app::run_sweep, &ts::app::add_sweep_options},
+    {"sweep-merge", "the partial results of sweep --shard K/N joined: the same files as one machine's sweep",
+     &ts::app::run_sweep_merge, &ts::app::add_sweep_merge_options},
     {"report", "a run log replayed into plots (PNG, SVG), metrics.json and report.html; --fail-if gates",
      &ts::app::run_report, &ts::app::add_report_options},
     {"export", "a run log's telemetry as CSV with the simulate columns", &ts::app::run_export,

@@ -26,6 +26,13 @@ std::vector<double> axis_values(const SweepAxis& axis) {
   return values;
 }
 
+bool shard_owns(const SweepShard& shard, std::size_t point) {
+  if (shard.count == 0 || shard.index >= shard.count)
+    throw std::invalid_argument("--shard: expected K/N with 0 <= K < N, got " + std::to_string(shard.index) +
+                                "/" + std::to_string(shard.count));
+  return point % shard.count == shard.index;
+}
+
 void check_sweep(const SweepSpec& spec) {
   const auto info = find_controller(spec.controller);
   if (!info) (void)make_controller(spec.controller);  // throws the registry's message
@@ -53,6 +60,9 @@ void check_sweep(const SweepSpec& spec) {
     throw std::invalid_argument("--random: expected 1..1000000 samples");
   if (spec.refine_rounds < 0 || spec.refine_rounds > 10)
     throw std::invalid_argument("--refine: expected 0..10 rounds");
+  (void)shard_owns(spec.shard, 0);
+  if (spec.shard.count > 1 && spec.refine_rounds > 0)
+    throw std::invalid_argument("--refine cannot be used with --shard: refinement needs the global best");
 }
 
 namespace {
@@ -78,8 +88,9 @@ std::vector<Values> grid_of(const std::vector<std::vector<double>>& axes) {
 
 /// Runs `points` (appending to result) on the pool; the slot of each is fixed before any run.
 void evaluate(const ExperimentSetup& setup, const SweepSpec& spec, int round,
-              const std::vector<Values>& points, unsigned threads, SweepResult& result, std::size_t& done,
-              std::size_t total, const std::function<void(std::size_t, std::size_t)>& progress) {
+              const std::vector<Values>& points, const std::vector<std::size_t>& indices, unsigned threads,
+              SweepResult& result, std::size_t& done, std::size_t total,
+              const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t base = result.points.size();
   result.points.resize(base + points.size());
   std::atomic<std::size_t> next{0};
@@ -89,6 +100,7 @@ void evaluate(const ExperimentSetup& setup, const SweepSpec& spec, int round,
       const std::size_t i = next.fetch_add(1);
       if (i >= points.size()) return;
       SweepPoint& p = result.points[base + i];
+      p.index = indices[i];
       p.round = round;
       ControllerParameters all = spec.fixed;
       for (std::size_t a = 0; a < spec.axes.size(); ++a) {
@@ -133,10 +145,8 @@ std::optional<std::size_t> best_of(const SweepResult& r) {
 
 }  // namespace
 
-SweepResult run_sweep(const ExperimentSetup& setup, const SweepSpec& spec, unsigned threads,
-                      const std::function<void(std::size_t, std::size_t)>& progress) {
+std::vector<std::vector<double>> sweep_points(const SweepSpec& spec) {
   check_sweep(spec);
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   std::vector<Values> first;
   if (spec.search == SweepSearch::kGrid) {
     std::vector<std::vector<double>> axes;
@@ -154,13 +164,28 @@ SweepResult run_sweep(const ExperimentSetup& setup, const SweepSpec& spec, unsig
       first.push_back(std::move(v));
     }
   }
+  return first;
+}
+
+SweepResult run_sweep(const ExperimentSetup& setup, const SweepSpec& spec, unsigned threads,
+                      const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  const std::vector<Values> all = sweep_points(spec);
+  std::vector<Values> first;
+  std::vector<std::size_t> first_indices;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (!shard_owns(spec.shard, i)) continue;
+    first.push_back(all[i]);
+    first_indices.push_back(i);
+  }
   // Each refinement round has at most 5^axes points (the centre is not run again).
   std::size_t per_round = 1;
   for (std::size_t a = 0; a < spec.axes.size(); ++a) per_round *= 5;
   std::size_t total = first.size() + static_cast<std::size_t>(spec.refine_rounds) * (per_round - 1);
   SweepResult result;
+  result.sweep_points = all.size();
   std::size_t done = 0;
-  evaluate(setup, spec, 0, first, threads, result, done, total, progress);
+  evaluate(setup, spec, 0, first, first_indices, threads, result, done, total, progress);
   std::set<Values> seen(first.begin(), first.end());
   std::vector<double> steps;
   for (const SweepAxis& a : spec.axes) {
@@ -180,11 +205,14 @@ SweepResult run_sweep(const ExperimentSetup& setup, const SweepSpec& spec, unsig
       steps[a] = h;
     }
     std::vector<Values> next;
+    std::vector<std::size_t> next_indices;
     for (Values& v : grid_of(local)) {
-      if (seen.insert(v).second) next.push_back(std::move(v));
+      if (!seen.insert(v).second) continue;
+      next_indices.push_back(result.points.size() + next.size());
+      next.push_back(std::move(v));
     }
     total = done + next.size() + static_cast<std::size_t>(spec.refine_rounds - round) * (per_round - 1);
-    evaluate(setup, spec, round, next, threads, result, done, total, progress);
+    evaluate(setup, spec, round, next, next_indices, threads, result, done, total, progress);
   }
   result.best = best_of(result);
   return result;

@@ -9,3 +9,12 @@ target_compile_definitions(ts_app_tests PRIVATE
 add_dependencies(ts_app_tests trackstation)
 ts_set_warnings(ts_app_tests)
 gtest_discover_tests(ts_app_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+# Sweeps spread over shards (docs/cli.md): a Slurm job array's tasks run by hand, and GNU parallel.
+add_test(NAME app_sweep_shards_slurm
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh" slurm "$<TARGET_FILE:trackstation>"
+                 "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/sweep_shards_slurm")
+find_program(TS_GNU_PARALLEL parallel REQUIRED)
+add_test(NAME app_sweep_shards_parallel
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_shards_test.sh" parallel "$<TARGET_FILE:trackstation>"
+                 "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/sweep_shards_parallel" "${TS_GNU_PARALLEL}")
+set_tests_properties(app_sweep_shards_slurm app_sweep_shards_parallel PROPERTIES TIMEOUT 300)

@@ -512,6 +512,88 @@ TEST_F(Cli, SweepIsReproducibleAcrossThreadCountsAndWritesTheBestSet) {
   EXPECT_EQ(sim.code, 0) << sim.err.toStdString();
 }
 
+TEST_F(Cli, ShardedSweepMergesToTheSameBytesAsOneMachine) {
+  const QStringList common{
+      "sweep",          paper_square(), "--controller", "kanayama",   "--param",
+      "kx=0.4:1.2:0.4", "--param",      "ky=20:40:10",  "--scenario", "encoder-noise:std_counts=30"};
+  ASSERT_EQ(run(common + QStringList{"--threads", "2", "--quiet", "--out", path("whole")}).code, 0);
+  for (int k = 0; k < 3; ++k) {
+    const QString shard = QString::number(k) + "/3";
+    const Result r = run(common + QStringList{"--threads", QString::number(k + 1), "--shard", shard, "--out",
+                                              path("p" + QString::number(k))});
+    ASSERT_EQ(r.code, 0) << r.err.toStdString();
+    EXPECT_TRUE(r.out.contains("shard " + shard + ": 3 of 9 runs")) << r.out.toStdString();
+    EXPECT_FALSE(QFileInfo::exists(path("p" + QString::number(k) + "/results.csv")));
+  }
+  // Each shard's rows: every third point of the unsharded results.csv, the same bytes.
+  const QStringList whole = QString::fromUtf8(read_all(path("whole/results.csv"))).split('\n');
+  const QStringList part = QString::fromUtf8(read_all(path("p1/partial.csv"))).split('\n');
+  ASSERT_EQ(part.size(), 1 + 3 + 1);
+  EXPECT_EQ(part[0], whole[0]);
+  EXPECT_EQ(part[1], whole[1 + 1]);
+  EXPECT_EQ(part[3], whole[1 + 7]);
+  const QJsonObject manifest = QJsonDocument::fromJson(read_all(path("p1/manifest.json"))).object();
+  EXPECT_EQ(manifest["shard"].toInt(), 1);
+  EXPECT_EQ(manifest["shards"].toInt(), 3);
+  EXPECT_EQ(manifest["points"].toInt(), 9);
+  EXPECT_EQ(manifest["trajectory_sha256"].toString().size(), 64);
+
+  const Result merged = run({"sweep-merge", path("p2"), path("p0"), path("p1"), "--out", path("merged")});
+  ASSERT_EQ(merged.code, 0) << merged.err.toStdString();
+  EXPECT_TRUE(merged.out.contains("3 shards, 9 runs of kanayama")) << merged.out.toStdString();
+  for (const char* f : {"results.csv", "best.json", "heatmap.png"}) {
+    const QByteArray a = read_all(path("whole/") + f), b = read_all(path("merged/") + f);
+    EXPECT_FALSE(a.isEmpty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs from the unsharded sweep's";  // byte for byte
+  }
+}
+
+TEST_F(Cli, SweepMergeRefusesIncompleteOrForeignShardsAndWritesNothing) {
+  const QStringList common{"sweep",   paper_square(), "--plant", "ideal", "--param", "zeta=0.5:0.9:0.2",
+                           "--param", "g=40:60:20",   "--quiet"};
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(run(common +
+                  QStringList{"--shard", QString::number(k) + "/3", "--out", path("p" + QString::number(k))})
+                  .code,
+              0);
+  }
+  // Another sweep's shard 1 (a different grid), and shard 1 of a sweep cut in two.
+  ASSERT_EQ(run({"sweep", paper_square(), "--plant", "ideal", "--param", "zeta=0.5:0.9:0.2", "--param",
+                 "g=40:80:20", "--quiet", "--shard", "1/3", "--out", path("other")})
+                .code,
+            0);
+  ASSERT_EQ(run(common + QStringList{"--shard", "1/2", "--out", path("half")}).code, 0);
+  // A truncated partial result.
+  QDir().mkpath(path("cut"));
+  QFile::copy(path("p1/manifest.json"), path("cut/manifest.json"));
+  QByteArray rows = read_all(path("p1/partial.csv"));
+  rows.chop(rows.size() - rows.lastIndexOf('\n', rows.size() - 2) - 1);
+  {
+    QFile f(path("cut/partial.csv"));
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(rows);
+  }
+  const auto expect_error = [&](const QStringList& dirs, const QString& needle) {
+    const Result r = run(QStringList{"sweep-merge"} + dirs + QStringList{"--out", path("m")});
+    EXPECT_EQ(r.code, 2) << r.err.toStdString();
+    EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
+    EXPECT_TRUE(r.err.contains(needle)) << r.err.toStdString();
+    EXPECT_FALSE(QFileInfo::exists(path("m")));
+  };
+  expect_error({path("p0"), path("p2")}, "shard 1 of 3 missing");
+  expect_error({path("p0"), path("p1"), path("p2"), path("p1")},
+               "shard 1/3 (" + path("p1") + ") given twice");
+  expect_error({path("p0"), path("other"), path("p2")},
+               "shard 1/3 (" + path("other") + ") is from a different sweep");
+  expect_error({path("p0"), path("half"), path("p2")}, "(" + path("half") + ") is from a different sweep");
+  expect_error({path("p0"), path("cut"), path("p2")}, path("cut/partial.csv") + ": point 7 missing");
+  expect_error({path("p0"), path("nowhere"), path("p2")}, path("nowhere") + ": not a directory");
+  expect_error({path("p0"), path("whole-missing")}, "not a directory");
+  expect_error({}, "missing the shards' directories");
+  // The merge of every shard works.
+  EXPECT_EQ(run({"sweep-merge", path("p0"), path("p1"), path("p2"), "--out", path("m"), "--quiet"}).code, 0);
+}
+
 TEST_F(Cli, SweepUsageErrors) {
   const auto expect_error = [&](const QStringList& args, const QString& needle) {
     const Result r = run(QStringList{"sweep", paper_square(), "--quiet"} + args);
@@ -528,6 +610,11 @@ TEST_F(Cli, SweepUsageErrors) {
                "unknown metric 'speed'");
   expect_error({"--param", "zeta=0.1:1:0.1", "--threads", "0", "--out", path("o")}, "--threads");
   expect_error({"--param", "zeta=0.1:1:0.1"}, "missing --out DIR");
+  expect_error({"--param", "zeta=0.1:1:0.1", "--refine", "1", "--shard", "0/2", "--out", path("o")},
+               "--refine cannot be used with --shard: refinement needs the global best");
+  expect_error({"--param", "zeta=0.1:1:0.1", "--shard", "2/2", "--out", path("o")},
+               "--shard: expected K/N with 0 <= K < N");
+  expect_error({"--param", "zeta=0.1:1:0.1", "--shard", "1", "--out", path("o")}, "--shard: expected K/N");
   write_text(path("bad.json"),
              R"({"format": "trackstation.controller", "version": 1, "controller": "kanayama",
     "parameters": {"kx": -1}})");

@@ -125,6 +125,57 @@ TEST(Sweep, SpecErrors) {
   EXPECT_EQ(axis_values({"kx", 0.1, 0.3, 0.1}).size(), 3u);  // TO reached despite rounding
 }
 
+TEST(SweepShard, EveryPointHasExactlyOneOwner) {
+  for (std::size_t count = 1; count <= 7; ++count) {
+    for (std::size_t point = 0; point < 50; ++point) {
+      std::size_t owners = 0;
+      for (std::size_t k = 0; k < count; ++k) owners += shard_owns({k, count}, point) ? 1 : 0;
+      EXPECT_EQ(owners, 1u) << point << " of " << count;
+    }
+  }
+  EXPECT_TRUE(shard_owns({1, 3}, 4));  // every third point from 1: 1, 4, 7, ...
+  EXPECT_FALSE(shard_owns({1, 3}, 5));
+  EXPECT_TRUE(shard_owns({0, 1}, 12345));
+  EXPECT_THROW((void)shard_owns({3, 3}, 0), std::invalid_argument);
+  EXPECT_THROW((void)shard_owns({0, 0}, 0), std::invalid_argument);
+}
+
+TEST(SweepShard, ShardsTogetherRunTheSweepsPointsWithItsResults) {
+  const ExperimentSetup setup = short_arcs();
+  SweepSpec spec;
+  spec.controller = "kanayama";
+  spec.axes = {{"kx", 0.5, 1.5, 0.5}, {"ky", 10, 30, 10}};
+  spec.search = SweepSearch::kRandom;
+  spec.random_samples = 7;
+  const SweepResult whole = run_sweep(setup, spec, 2);
+  ASSERT_EQ(whole.points.size(), 7u);
+  std::vector<int> runs(7, 0);
+  for (std::size_t k = 0; k < 3; ++k) {
+    spec.shard = {k, 3};
+    const SweepResult part = run_sweep(setup, spec, 1);
+    EXPECT_EQ(part.sweep_points, 7u);
+    EXPECT_EQ(part.points.size(), k == 0 ? 3u : 2u);  // 0, 3, 6 / 1, 4 / 2, 5
+    for (const SweepPoint& p : part.points) {
+      ASSERT_LT(p.index, 7u);
+      EXPECT_TRUE(shard_owns(spec.shard, p.index));
+      const SweepPoint& w = whole.points[p.index];
+      EXPECT_EQ(w.index, p.index);
+      EXPECT_EQ(p.parameters, w.parameters) << p.index;
+      EXPECT_EQ(p.value, w.value) << p.index;  // the same seed: bit for bit
+      EXPECT_EQ(p.metrics.control_effort_mps, w.metrics.control_effort_mps) << p.index;
+      ++runs[p.index];
+    }
+  }
+  EXPECT_EQ(runs, std::vector<int>(7, 1));  // each point run by exactly one shard
+  spec.shard = {1, 3};
+  spec.search = SweepSearch::kGrid;
+  spec.refine_rounds = 1;
+  EXPECT_THROW(check_sweep(spec), std::invalid_argument);  // refinement needs the global best
+  spec.refine_rounds = 0;
+  spec.shard = {3, 3};
+  EXPECT_THROW(check_sweep(spec), std::invalid_argument);
+}
+
 TEST(ComparisonMetrics, MeasureTheGroundTruth) {
   ExperimentSetup setup;
   setup.trajectory = testing::paper_square();

@@ -33,6 +33,17 @@ std::vector<double> axis_values(const SweepAxis& axis);
 
 enum class SweepSearch { kGrid, kRandom };
 
+/// Shard `index` of `count` (`--shard K/N`): a share of the first round's points, so that shards run
+/// on separate machines together run exactly the unsharded sweep's points with the same seeds.
+struct SweepShard {
+  std::size_t index{0};
+  std::size_t count{1};  // 1: the whole sweep
+};
+/// Whether `shard` owns the sweep's point number `point` (its slot in the unsharded sweep): every
+/// count-th point from index, so each shard gets points from every part of the grid. Every point has
+/// exactly one owner among the shards 0..count-1. Throws std::invalid_argument unless index < count.
+bool shard_owns(const SweepShard& shard, std::size_t point);
+
 struct SweepSpec {
   std::string controller{"linear"};
   ControllerParameters fixed;  // parameters held constant (the swept ones override them)
@@ -42,9 +53,11 @@ struct SweepSpec {
   std::size_t random_samples{100};  // random search: points drawn uniformly in the axes' [from, to]
   std::uint64_t search_seed{1};
   int refine_rounds{0};  // each round: a 5-point-per-axis grid of half the last step around the best
+  SweepShard shard;      // refine_rounds must be 0 when count > 1 (refinement needs the global best)
 };
 
 struct SweepPoint {
+  std::size_t index{0};             // the point's slot in the unsharded sweep
   int round{0};                     // 0: the grid or random search, 1..: refinements
   ControllerParameters parameters;  // the swept parameters only
   bool ok{false};
@@ -54,7 +67,8 @@ struct SweepPoint {
 };
 
 struct SweepResult {
-  std::vector<SweepPoint> points;
+  std::vector<SweepPoint> points;   // a shard: only its own points, in index order
+  std::size_t sweep_points{0};      // the points of the whole (unsharded) first round
   std::optional<std::size_t> best;  // lowest finite metric; ties: the first point
   std::size_t runs() const { return points.size(); }
 };
@@ -63,7 +77,12 @@ struct SweepResult {
 /// Throws std::invalid_argument.
 void check_sweep(const SweepSpec& spec);
 
-/// Runs the sweep on `threads` workers (0: std::thread::hardware_concurrency()).
+/// The first round's points in slot order (grid: the first axis varies slowest; random: as drawn),
+/// one value per axis in spec.axes order.
+std::vector<std::vector<double>> sweep_points(const SweepSpec& spec);
+
+/// Runs the sweep (a shard: only the points it owns) on `threads` workers (0:
+/// std::thread::hardware_concurrency()).
 SweepResult run_sweep(const ExperimentSetup& setup, const SweepSpec& spec, unsigned threads,
                       const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
