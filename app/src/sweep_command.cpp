@@ -214,12 +214,11 @@ class ProgressBar {
   int last_{-1};
 };
 
-/// The sweep's outputs: results.csv, and when a point ran best.json and (two grid parameters) heatmap.png,
-/// written to `out_dir`. Returns the best point; throws CliError (results.csv written) when none ran.
+/// The sweep's outputs: results.csv (`csv`), and when a point ran best.json and (two grid parameters)
+/// heatmap.png, written to `out_dir`. Returns the best point; throws CliError (results.csv written) when none
+/// ran.
 const core::SweepPoint& write_outputs(const SweepOutputs& o, const core::SweepResult& r,
-                                      const QString& out_dir) {
-  std::string csv = results_header(o.spec);
-  for (const core::SweepPoint& p : r.points) csv += result_row(o.spec, p);
+                                      const std::string& csv, const QString& out_dir) {
   std::vector<ui::RenderedImage> files;
   files.push_back({"results.csv", QByteArray::fromStdString(csv)});
   if (!r.best) {
@@ -511,7 +510,9 @@ int run_sweep(const QStringList& arguments) {
     return kExitOk;
   }
 
-  const core::SweepPoint& best = write_outputs(o, r, s.out_dir);
+  std::string csv = results_header(s.spec);
+  for (const core::SweepPoint& p : r.points) csv += result_row(s.spec, p);
+  const core::SweepPoint& best = write_outputs(o, r, csv, s.out_dir);
   if (!s.quiet) {
     std::string text = o.name + ": " + std::to_string(r.runs()) + " runs of " + s.spec.controller +
                        " on the " + o.experiment + " with " + std::to_string(threads) + " threads; best " +
@@ -587,7 +588,9 @@ int run_sweep_merge(const QStringList& arguments) {
     if (!p.ok || !std::isfinite(p.value)) continue;
     if (!r.best || p.value < r.points[*r.best].value) r.best = i;  // as core: ties keep the first
   }
-  const core::SweepPoint& best = write_outputs(o, r, out_dir);
+  std::string csv = results_header(o.spec);  // the shards' rows as they wrote them
+  for (const std::string& row : rows) csv += row;
+  const core::SweepPoint& best = write_outputs(o, r, csv, out_dir);
   if (!parser.isSet("quiet")) {
     QTextStream(stdout) << QString::fromStdString(
         o.name + ": " + std::to_string(first.shards) + " shards, " + std::to_string(r.runs()) + " runs of " +

@@ -566,8 +566,10 @@ TEST_F(Cli, SweepMergeRefusesIncompleteOrForeignShardsAndWritesNothing) {
   // A truncated partial result.
   QDir().mkpath(path("cut"));
   QFile::copy(path("p1/manifest.json"), path("cut/manifest.json"));
-  QByteArray rows = read_all(path("p1/partial.csv"));
-  rows.chop(rows.size() - rows.lastIndexOf('\n', rows.size() - 2) - 1);
+  QList<QByteArray> lines = read_all(path("p1/partial.csv")).split('\n');  // header, 1, 4, ""
+  ASSERT_EQ(lines.size(), 4);
+  lines.removeAt(2);
+  const QByteArray rows = lines.join('\n');
   {
     QFile f(path("cut/partial.csv"));
     ASSERT_TRUE(f.open(QIODevice::WriteOnly));
@@ -586,7 +588,7 @@ TEST_F(Cli, SweepMergeRefusesIncompleteOrForeignShardsAndWritesNothing) {
   expect_error({path("p0"), path("other"), path("p2")},
                "shard 1/3 (" + path("other") + ") is from a different sweep");
   expect_error({path("p0"), path("half"), path("p2")}, "(" + path("half") + ") is from a different sweep");
-  expect_error({path("p0"), path("cut"), path("p2")}, path("cut/partial.csv") + ": point 7 missing");
+  expect_error({path("p0"), path("cut"), path("p2")}, path("cut/partial.csv") + ": point 4 missing");
   expect_error({path("p0"), path("nowhere"), path("p2")}, path("nowhere") + ": not a directory");
   expect_error({path("p0"), path("whole-missing")}, "not a directory");
   expect_error({}, "missing the shards' directories");
