@@ -26,7 +26,7 @@ case "$mode" in
     grep -q "SLURM_ARRAY_TASK_ID" "$work/err"
     ;;
   parallel)
-    "$parallel" --will-cite --halt now,fail=1 --jobs 2 \
+    "$parallel" -q --will-cite --halt now,fail=1 --jobs 2 \
       "$exe" "${args[@]}" --threads 1 --quiet --shard "{}/$n" --out "$work/shards/shard-{}" \
       ::: $(seq 0 $((n - 1)))
     ;;
