@@ -70,9 +70,9 @@ QString general_help() {
       "TrackStation: trajectory tracking for a differential-drive robot.\n\n"
       "Commands:\n");
   for (const Command& c : kCommands)
-    text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -10).arg(QLatin1String(c.summary));
+    text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -11).arg(QLatin1String(c.summary));
   text += QStringLiteral("  %1  %2\n\n")
-              .arg(QStringLiteral("help"), -10)
+              .arg(QStringLiteral("help"), -11)
               .arg("show a command's options: trackstation help COMMAND");
   text += QStringLiteral(
       "Options:\n"
