@@ -47,6 +47,8 @@ const Command kCommands[] = {
      &ts::app::run_compare, &ts::app::add_compare_options},
     {"sweep", "a grid or random search over a law's gains on all cores: CSV, heat map, best set",
      &ts::app::run_sweep, &ts::app::add_sweep_options},
+    {"sweep-merge", "the partial results of sweep --shard K/N joined: the same files as one machine's sweep",
+     &ts::app::run_sweep_merge, &ts::app::add_sweep_merge_options},
     {"report", "a run log replayed into plots (PNG, SVG), metrics.json and report.html; --fail-if gates",
      &ts::app::run_report, &ts::app::add_report_options},
     {"export", "a run log's telemetry as CSV with the simulate columns", &ts::app::run_export,
@@ -68,9 +70,9 @@ QString general_help() {
       "TrackStation: trajectory tracking for a differential-drive robot.\n\n"
       "Commands:\n");
   for (const Command& c : kCommands)
-    text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -10).arg(QLatin1String(c.summary));
+    text += QStringLiteral("  %1  %2\n").arg(QLatin1String(c.name), -11).arg(QLatin1String(c.summary));
   text += QStringLiteral("  %1  %2\n\n")
-              .arg(QStringLiteral("help"), -10)
+              .arg(QStringLiteral("help"), -11)
               .arg("show a command's options: trackstation help COMMAND");
   text += QStringLiteral(
       "Options:\n"
