@@ -33,6 +33,8 @@ PACKAGES=(
   qemu-system-arm
   # the scripts in scripts/ (cycle budget, driver path pricing, the package check)
   python3
+  # sweeps spread over machines: GNU parallel (tests/app, docs/cli.md)
+  parallel
   # installing like a desktop application (packaging/): AppStream check, man pages, the .deb (CPack's DEB
   # generator runs dpkg-shlibdeps and file)
   appstream help2man dpkg-dev file
