@@ -6,7 +6,8 @@ What counts as used, read from the build trees given (and every Ninja build nest
 firmware cross build in build/firmware-cross):
   - the compilers' recorded header dependencies (`ninja -t deps`),
   - absolute paths on the link lines (build.ninja's LINK_LIBRARIES, LINK_PATH),
-  - the tools CMake found (every FILEPATH entry of CMakeCache.txt that is an existing file),
+  - the tools CMake found (every FILEPATH entry of CMakeCache.txt that is an existing file; for CMake's
+    toolchain utilities, which it picks among several names, the one a fresh machine would find),
   - the programs ctest runs (argv[0] of every test, `ctest --show-only=json-v1`), and the interpreters
     named by the shebang of any script a test runs,
   - the run-time libraries of the executables built (`ldd`),
@@ -30,6 +31,17 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# CMake's toolchain utilities: CMake takes the first of several names that exists (for clang, llvm-ar before
+# ar), so a machine with more tools installed finds others than a fresh one. Such a file counts through the
+# tool a fresh machine would find instead (binutils'), or not at all where CMake can do without one (it is
+# used only for IPO or Windows targets).
+CMAKE_TOOL_FALLBACKS = {
+    "CMAKE_AR": "ar", "CMAKE_RANLIB": "ranlib", "CMAKE_LINKER": "ld", "CMAKE_NM": "nm",
+    "CMAKE_OBJCOPY": "objcopy", "CMAKE_OBJDUMP": "objdump", "CMAKE_READELF": "readelf", "CMAKE_STRIP": "strip",
+    "CMAKE_ADDR2LINE": "addr2line", "CMAKE_DLLTOOL": None, "CMAKE_MT": None,
+    "CMAKE_C_COMPILER_AR": None, "CMAKE_CXX_COMPILER_AR": None,
+    "CMAKE_C_COMPILER_RANLIB": None, "CMAKE_CXX_COMPILER_RANLIB": None,
+}
 # What scripts/test.sh and scripts/fuzz.sh run themselves, besides the builds and ctest.
 TOOLS = ["bash", "cmake", "ctest", "ninja", "git", "clang-format", "clang++", "python3", "dpkg-query", "ldd"]
 
@@ -143,8 +155,9 @@ def ninja_dirs(build_dirs):
             dirnames[:] = [d for d in dirnames if not d.startswith(".") and d != "Testing"]
 
 
-def used_files(build_dirs):
-    """path -> why it counts (the first reason seen)."""
+def used_files(build_dirs, alternatives):
+    """path -> why it counts (the first reason seen). alternatives gets path -> the generic tool name a
+    fresh machine's CMake would find instead (None: none needed), for CMake's toolchain utilities."""
     used = {}
 
     def add(path, why):
@@ -174,6 +187,8 @@ def used_files(build_dirs):
                     m = re.match(r"^([A-Za-z0-9_.+-]+):FILEPATH=(/.*)$", line.strip())
                     if m and os.path.isfile(m.group(2)):
                         add(m.group(2), "found by CMake as " + m.group(1) + " (" + rel + ")")
+                        if m.group(1) in CMAKE_TOOL_FALLBACKS:
+                            alternatives.setdefault(os.path.normpath(m.group(2)), CMAKE_TOOL_FALLBACKS[m.group(1)])
     for top in build_dirs:
         if not os.path.exists(os.path.join(top, "CTestTestfile.cmake")):
             continue
@@ -242,11 +257,22 @@ def main():
 
     missing = {}   # package -> [(path, why)]
     unpackaged = []
-    used = used_files(build_dirs)
+    alternatives = {}
+    used = used_files(build_dirs, alternatives)
     for path, why in sorted(used.items()):
         if any(path == t or path.startswith(t + os.sep) for t in trees) or path.startswith("/tmp/"):
             continue
         found = owners_of(path, owners)
+        if path in alternatives and not (found & allowed):
+            generic = alternatives[path]
+            if generic is None:
+                continue
+            fallback = "/usr/bin/" + generic
+            alt = owners_of(fallback, owners) if os.path.exists(fallback) else set()
+            if not (alt & allowed):
+                missing.setdefault(sorted(alt)[0] if alt else "binutils", []).append(
+                    (fallback, why + "; here " + path + ", which a fresh machine does not have"))
+            continue
         if not found:
             # A tool outside the package system: what would a fresh machine find instead?
             name = os.path.basename(path)
