@@ -188,7 +188,7 @@ bool UploadSender::mark_acked(std::uint16_t index, std::uint32_t now_ms, std::ui
   ++acked_count_;
   // Only a chunk sent once says which send arrived (Karn): a retransmitted one may have been held
   // since its first copy, and chunks sent after that copy may still be on their way.
-  if (sends_[index] != 1) return true;
+  if (sends_[index] != 1) return false;
   if (!any_acked_ || last_serial_[index] > max_acked_serial_) max_acked_serial_ = last_serial_[index];
   any_acked_ = true;
   rtt_sample_ms = std::max(rtt_sample_ms, now_ms - last_send_ms_[index]);
@@ -294,9 +294,7 @@ void UploadSender::on_ack(const UploadAck& ack, std::uint32_t now_ms) {
   const std::uint16_t cumulative = std::min(ack.next_expected, next_new_);
   std::uint32_t rtt_sample_ms = 0;
   bool sampled = false;
-  const auto acked = [&](std::uint16_t index) {
-    if (mark_acked(index, now_ms, rtt_sample_ms) && sends_[index] == 1) sampled = true;
-  };
+  const auto acked = [&](std::uint16_t index) { sampled |= mark_acked(index, now_ms, rtt_sample_ms); };
   for (std::uint16_t i = next_expected_; i < cumulative; ++i) acked(i);
   for (std::uint32_t bit = 0; bit < 32; ++bit) {
     const std::uint32_t index = std::uint32_t{ack.next_expected} + 1 + bit;

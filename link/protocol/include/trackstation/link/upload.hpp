@@ -202,7 +202,8 @@ class UploadSender {
  private:
   bool finished() const { return state_ == UploadSenderState::kDone || state_ == UploadSenderState::kFailed; }
   void fail(UploadFailure why);
-  /// True when this ack is the chunk's first: then rtt_sample_ms holds its round trip if it was sent once.
+  /// Marks the chunk held. True when that gives a round-trip sample (first ack of a chunk sent once):
+  /// rtt_sample_ms then holds the longest such round trip of this ack so far.
   bool mark_acked(std::uint16_t index, std::uint32_t now_ms, std::uint32_t& rtt_sample_ms);
   void add_rtt_sample(std::uint32_t rtt_ms);
   UploadOutgoing send_chunk(std::uint16_t index, std::uint32_t now_ms);
