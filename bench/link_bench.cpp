@@ -16,6 +16,7 @@
 #include "trackstation/fixtures/sim_link.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
+#include "trackstation/link/sha256.hpp"
 #include "trackstation/link/upload.hpp"
 
 namespace {
@@ -158,5 +159,41 @@ BENCHMARK(BM_LinkBudget)
     ->Iterations(1000);
 
 }  // namespace
+
+// HMAC-SHA-256 of one radio frame's bytes (32) with the key states precomputed: two SHA-256 compressions.
+// Against it, the same MAC preparing the key each time (four compressions) and one bare compression.
+void BM_HmacSha256Frame(benchmark::State& state) {
+  const std::array<std::uint8_t, 16> key_bytes{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  const ts::link::HmacSha256Key key(key_bytes);
+  std::array<std::uint8_t, 32> frame{};
+  for (auto _ : state) {
+    frame[0]++;
+    benchmark::DoNotOptimize(ts::link::HmacSha256::mac(key, frame));
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 32);
+}
+BENCHMARK(BM_HmacSha256Frame);
+
+void BM_HmacSha256FrameWithKeySetup(benchmark::State& state) {
+  const std::array<std::uint8_t, 16> key_bytes{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  std::array<std::uint8_t, 32> frame{};
+  for (auto _ : state) {
+    frame[0]++;
+    const ts::link::HmacSha256Key key(key_bytes);
+    benchmark::DoNotOptimize(ts::link::HmacSha256::mac(key, frame));
+  }
+}
+BENCHMARK(BM_HmacSha256FrameWithKeySetup);
+
+void BM_Sha256Compress(benchmark::State& state) {
+  ts::link::Sha256State s{1, 2, 3, 4, 5, 6, 7, 8};
+  std::array<std::uint8_t, 64> block{};
+  for (auto _ : state) {
+    ts::link::sha256_compress(s, block.data());
+    benchmark::DoNotOptimize(s);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * 64);
+}
+BENCHMARK(BM_Sha256Compress);
 
 BENCHMARK_MAIN();

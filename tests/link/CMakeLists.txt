@@ -4,6 +4,7 @@ add_executable(ts_link_tests
   frame_test.cpp
   messages_test.cpp
   upload_test.cpp
+  sha256_test.cpp
   wire_test.cpp
 )
 target_link_libraries(ts_link_tests PRIVATE ts::link_protocol ts::fixtures GTest::gtest_main)

@@ -5,6 +5,7 @@ add_executable(ts_link_station_tests
   main.cpp
   session_test.cpp
   serial_transport_test.cpp
+  sha256_qt_test.cpp
 )
 target_link_libraries(ts_link_station_tests PRIVATE ts::link_station ts::test_support GTest::gtest)
 set_target_properties(ts_link_station_tests PROPERTIES AUTOMOC ON)
