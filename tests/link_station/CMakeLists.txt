@@ -6,6 +6,7 @@ add_executable(ts_link_station_tests
   protocol_doc_example_test.cpp
   session_test.cpp
   serial_transport_test.cpp
+  sha256_qt_test.cpp
 )
 target_link_libraries(ts_link_station_tests PRIVATE ts::link_station ts::test_support GTest::gtest)
 # protocol_doc_example_test reads the upload worked example of docs/protocol.md (parser in tests/link).
