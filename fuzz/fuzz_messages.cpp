@@ -153,7 +153,7 @@ void telemetry_merge(Bytes payload) {
 }
 
 using Decoder = void (*)(Bytes);
-constexpr std::array<Decoder, 19> kDecoders = {
+constexpr std::array<Decoder, 20> kDecoders = {
     round_trip<Hello>,             // 0
     round_trip<Heartbeat>,         // 1
     round_trip<SetParameters>,     // 2
@@ -173,6 +173,7 @@ constexpr std::array<Decoder, 19> kDecoders = {
     sample_round_trip,             // 16
     telemetry_conversions,         // 17
     telemetry_merge,               // 18
+    round_trip<GetStatus>,         // 19
 };
 
 }  // namespace

@@ -80,6 +80,7 @@ Hello hello() {
   m.firmware_minor = 2;
   m.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
   m.robot_id = 3;
+  m.boot_id = 0xB0071D01u;
   return m;
 }
 ParameterValues parameters() {
@@ -180,6 +181,15 @@ void deframer_corpus(const std::filesystem::path& dir) {
                    whole);
     write(dir, "seed-valid-frames", w.data());
   }
+  {  // a station's GetStatus (empty) and the robot's 18-byte Hello answering a station
+    FdpWriter w;
+    deframer_valid(w, MessageType::kGetStatus, address::kSessionFirst, 7, {}, whole);
+    Hello answer = hello();
+    answer.station_id = 0x5EED0001u;
+    answer.session_address = address::kSessionFirst;
+    deframer_valid(w, MessageType::kHello, address::robot(3), 2, payload_of(answer), mixed);
+    write(dir, "seed-get-status-hello", w.data());
+  }
   {  // a serial stream as raw bytes: idle delimiter, three frames (sequence wrap 255 -> 0), garbage
     Bytes stream{0x00};
     for (const auto& f : {wire_of(Heartbeat{1000, 5}, address::robot(0), 254),
@@ -270,6 +280,7 @@ void messages_corpus(const std::filesystem::path& dir) {
   const Bytes c = payload_of(control);
   pair.insert(pair.end(), c.begin(), c.end());
   seed(18, "telemetry-merge", pair);
+  seed(19, "get-status", {});
 }
 
 // ---- fuzz_upload_receiver (operation codes as in fuzz_upload_receiver.cpp) ------------------------

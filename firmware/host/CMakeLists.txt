@@ -1,6 +1,7 @@
 # ts_fw_host: the HAL's host backend (simulated clock, UART at the configured baud rate, radio with
-# fault knobs, core's RobotBody as motors and encoders) and HostSystem (bridge + robot in one process).
+# fault knobs, getrandom(2) as the random source, core's RobotBody as motors and encoders) and HostSystem (bridge + robot in one process).
 add_library(ts_fw_host STATIC
+  src/host_random.cpp
   src/host_system.cpp
 )
 add_library(ts::fw_host ALIAS ts_fw_host)

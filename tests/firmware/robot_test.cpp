@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <span>
+#include <vector>
 
 #include "station.hpp"
 #include "trackstation/core/angles.hpp"
@@ -13,6 +16,8 @@
 #include "trackstation/core/plant.hpp"
 #include "trackstation/core/runner.hpp"
 #include "trackstation/core/trajectory.hpp"
+#include "trackstation/firmware/hal/random.hpp"
+#include "trackstation/firmware/host_random.hpp"
 
 namespace ts::firmware {
 namespace {
@@ -563,7 +568,8 @@ TEST(RobotApp, APayloadOfTheWrongLengthIsDroppedAndCountedForEveryMessage) {
       {link::MessageType::kHello, 8},          {link::MessageType::kHeartbeat, 6},
       {link::MessageType::kSetParameters, 19}, {link::MessageType::kSetParameters, 21},
       {link::MessageType::kStart, 15},         {link::MessageType::kUploadBegin, 3},
-      {link::MessageType::kUploadChunk, 10},
+      {link::MessageType::kUploadChunk, 10},   {link::MessageType::kGetStatus, 1},
+      {link::MessageType::kHello, 14},  // the layout before the boot id
   };
   std::uint64_t malformed = system.counters().robot_frames_malformed;
   for (const Case& c : cases) {
@@ -585,6 +591,128 @@ TEST(RobotApp, APayloadOfTheWrongLengthIsDroppedAndCountedForEveryMessage) {
   station.send(link::GetParameters{});
   station.run_ms(50);
   EXPECT_EQ(station.parameters.size(), 1u);
+}
+
+/// A random source with a fixed stream (splitmix64 of a seed), counting its draws; `zeros` draws of 0
+/// first, or failing every time.
+class ScriptedRandom final : public hal::RandomSource {
+ public:
+  explicit ScriptedRandom(std::uint64_t seed, int zeros = 0, bool fail = false)
+      : stream_(seed), zeros_(zeros), fail_(fail) {}
+  bool fill(std::span<std::uint8_t> out) override {
+    ++draws;
+    if (fail_) return false;
+    if (zeros_ > 0) {
+      --zeros_;
+      std::fill(out.begin(), out.end(), std::uint8_t{0});
+      return true;
+    }
+    return stream_.fill(out);
+  }
+  int draws = 0;
+
+ private:
+  hal::SeededRandom stream_;
+  int zeros_;
+  bool fail_;
+};
+
+std::uint32_t first_u32_of(std::uint64_t seed) {
+  hal::SeededRandom r(seed);
+  return hal::draw_nonzero_u32(r);
+}
+
+TEST(RobotApp, EveryHelloCarriesTheBootIdDrawnOnceFromItsRandomSource) {
+  ScriptedRandom random(0x1234);
+  host::HostSystemConfig c = config();
+  c.random = &random;
+  host::HostSystem system(c);
+  ASSERT_NE(first_u32_of(0x1234), 0u);
+  EXPECT_EQ(system.robot().boot_id(), first_u32_of(0x1234));
+  EXPECT_EQ(random.draws, 1);
+  Station station(system, kRobot, 0x5EED0001u, false);
+  station.run_ms(100);
+  ASSERT_TRUE(station.greet());
+  station.send(link::Hello{}, kRobot);  // a probe (station id 0)
+  station.run_ms(100);
+  std::size_t robot_hellos = 0;
+  for (const auto& h : station.hellos) {
+    if (h.source != kRobot) {
+      EXPECT_EQ(h.msg.boot_id, 0u);  // the bridge has none
+      continue;
+    }
+    ++robot_hellos;
+    EXPECT_EQ(h.msg.boot_id, first_u32_of(0x1234));
+  }
+  EXPECT_EQ(robot_hellos, 3u);  // boot Hello, answer, probe answer
+  EXPECT_EQ(random.draws, 1);   // drawn once
+}
+
+TEST(RobotApp, TwoRobotsWithDifferentSourcesHaveDifferentBootIdsAndAZeroDrawIsRedrawn) {
+  ScriptedRandom a(1), b(2), zero_first(1, 2), broken(1, 0, true);
+  host::HostSystemConfig c = config();
+  c.random = &a;
+  host::HostSystem first(c);
+  c.random = &b;
+  host::HostSystem second(c);
+  EXPECT_NE(first.robot().boot_id(), second.robot().boot_id());
+  EXPECT_NE(first.robot().boot_id(), 0u);
+  EXPECT_NE(second.robot().boot_id(), 0u);
+  c.random = &zero_first;
+  host::HostSystem redrawn(c);
+  EXPECT_EQ(zero_first.draws, 3);  // 0, 0, then the stream's first word
+  EXPECT_EQ(redrawn.robot().boot_id(), first.robot().boot_id());
+  c.random = &broken;
+  host::HostSystem fallback(c);
+  EXPECT_EQ(fallback.robot().boot_id(), robot::kFallbackBootId);
+  // Without a source of its own, the host system's getrandom(2): two systems differ (a chance of
+  // 2^-32 that they do not).
+  host::HostSystem r1(config()), r2(config());
+  EXPECT_NE(r1.robot().boot_id(), r2.robot().boot_id());
+}
+
+TEST(HostRandom, GetrandomFillsEveryByte) {
+  host::HostRandom random;
+  // 4096 bytes: each byte value 0..255 is expected 16 times; a byte left unwritten (0 from the
+  // start) or a short read would show as one value far too often.
+  std::vector<std::uint8_t> bytes(4096, 0);
+  ASSERT_TRUE(random.fill(bytes));
+  std::array<int, 256> counts{};
+  for (const std::uint8_t b : bytes) ++counts[b];
+  EXPECT_LT(*std::max_element(counts.begin(), counts.end()), 48);
+  std::vector<std::uint8_t> again(4096, 0);
+  ASSERT_TRUE(random.fill(again));
+  EXPECT_NE(bytes, again);
+  EXPECT_TRUE(random.fill(std::span<std::uint8_t>()));  // nothing asked: nothing to do
+}
+
+TEST(RobotApp, GetStatusFromTheOwnerIsAnsweredWithStatusFromAnotherStationRefused) {
+  host::HostSystem system(config());
+  Station owner(system);
+  owner.run_ms(50);
+  ASSERT_TRUE(owner.statuses.empty());
+  owner.send(link::GetStatus{});
+  owner.run_ms(50);
+  ASSERT_EQ(owner.statuses.size(), 1u);
+  EXPECT_EQ(owner.statuses.back().msg.state, link::RobotState::kIdle);
+  EXPECT_EQ(owner.statuses.back().msg.faults, 0);
+
+  // While running, GetStatus says so.
+  const auto samples = wire_samples(paper_square());
+  load_and_start(owner, samples);
+  owner.run_ms(500);
+  owner.send(link::GetStatus{});
+  owner.run_ms(50);
+  EXPECT_EQ(owner.statuses.back().msg.state, link::RobotState::kRunning);
+
+  // From another source: nothing, counted as refused.
+  const std::uint32_t refused = system.robot().counters().frames_refused;
+  const std::size_t statuses = owner.statuses.size();
+  owner.send_raw(link::MessageType::kGetStatus, {}, 0x05);
+  owner.send_raw(link::MessageType::kGetStatus, {}, link::address::kStation);
+  owner.run_ms(100);
+  EXPECT_EQ(owner.statuses.size(), statuses);
+  EXPECT_EQ(system.robot().counters().frames_refused, refused + 2);
 }
 
 // Defect C: the robot checked no source address, so a second station on the channel was answered,
@@ -710,6 +838,11 @@ TEST(RobotApp, CorruptedRadioFramesAreRejectedByTheRobot) {
   station.run_ms(100);
   EXPECT_GT(system.counters().robot_frames_rejected, 0u);
   EXPECT_GT(station.counters().crc_errors, 0u);  // corrupted robot frames, caught end to end
+  // The Status of the transition to loaded may itself have been corrupted: ask until one arrives.
+  for (int i = 0; i < 20 && station.last_state() != link::RobotState::kLoaded; ++i) {
+    station.send(link::GetStatus{});
+    station.run_ms(100);
+  }
   EXPECT_EQ(station.last_state(), link::RobotState::kLoaded);
 }
 

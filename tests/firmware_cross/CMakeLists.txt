@@ -1,5 +1,6 @@
-# The FRDM-K64F backend's register arithmetic, the boards' byte ring (hal::ByteRing) and UART0's FIFO bookkeeping, on the host (always).
-add_executable(ts_k64f_arithmetic_tests k64f_arithmetic_test.cpp k64f_uart_fifo_test.cpp)
+# The FRDM-K64F backend's register arithmetic, the boards' byte ring (hal::ByteRing), UART0's FIFO bookkeeping and
+# the RNGA driver's register sequence, on the host (always).
+add_executable(ts_k64f_arithmetic_tests k64f_arithmetic_test.cpp k64f_uart_fifo_test.cpp k64f_rnga_test.cpp)
 target_include_directories(ts_k64f_arithmetic_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/board/k64f/include
                                                              ${PROJECT_SOURCE_DIR}/firmware/hal/include)
 target_link_libraries(ts_k64f_arithmetic_tests PRIVATE GTest::gtest_main)

@@ -17,7 +17,7 @@ add_executable(ts_firmware_emulated_tests
   main.cpp
   emulated_board_test.cpp
 )
-target_link_libraries(ts_firmware_emulated_tests PRIVATE ts::link_protocol ts::test_support Qt6::Core GTest::gtest)
+target_link_libraries(ts_firmware_emulated_tests PRIVATE ts::link_protocol ts::fw_hal ts::test_support Qt6::Core GTest::gtest)
 target_compile_definitions(ts_firmware_emulated_tests PRIVATE
   TS_TRACKSTATION_EXE="$<TARGET_FILE:trackstation>"
   TS_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"

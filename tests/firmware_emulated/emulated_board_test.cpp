@@ -4,6 +4,7 @@
 // without semihosting (defaults, real time). docs/firmware-emulated.md.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/random.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -25,6 +26,7 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 
+#include "trackstation/firmware/hal/random.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/test_support/test_support.hpp"
@@ -57,17 +59,27 @@ Result trackstation(const QStringList& args, int timeout_ms) {
   return ts::test_support::run_process(QStringLiteral(TS_TRACKSTATION_EXE), args, timeout_ms);
 }
 
+/// 64 bits from getrandom(2) as 16 hex digits: the emulated board's boot seed (QEMU's mps2 has no RNG).
+QString random_boot_seed() {
+  std::uint64_t seed = 0;
+  if (::getrandom(&seed, sizeof seed, 0) != static_cast<ssize_t>(sizeof seed)) return {};
+  return QString::number(static_cast<qulonglong>(seed), 16).rightJustified(16, '0');
+}
+
 /// QEMU with the image: UART0 on a new pty, the semihosting command line `board_args` (none: no
-/// semihosting at all). Its stdout and stderr (QEMU's messages and the image's) go to a file, never a
-/// pipe: a pipe nobody reads while `trackstation run` runs would fill and stop the emulation.
+/// semihosting at all) with `--boot-seed` drawn from getrandom(2) unless the args give one. Its stdout
+/// and stderr (QEMU's messages and the image's) go to a file, never a pipe: a pipe nobody reads while
+/// `trackstation run` runs would fill and stop the emulation.
 class Emulator {
  public:
   explicit Emulator(const QStringList& board_args, bool semihosting = true)
       : log_path_(dir_.filePath("qemu.log")) {
     QStringList args{"-M", "mps2-an386", "-nographic", "-monitor", "none", "-kernel", kElf, "-serial", "pty"};
     if (semihosting) {
+      QStringList board = board_args;
+      if (!board.contains("--boot-seed")) board << "--boot-seed" << random_boot_seed();
       QString config = "enable=on,target=native,arg=trackstation-mps2";
-      for (QString a : board_args) config += ",arg=" + a.replace(",", ",,");  // QEMU's escaped comma
+      for (QString a : board) config += ",arg=" + a.replace(",", ",,");  // QEMU's escaped comma
       args << "-semihosting-config" << config;
     }
     process_.setProcessChannelMode(QProcess::MergedChannels);
@@ -193,38 +205,41 @@ TEST(EmulatedBoard, BadBoardOptionEndsTheEmulationWithStatus2AndOneLine) {
   EXPECT_TRUE(other.output().contains(
       "trackstation-mps2: --initial: expected X,Y,THETA (metres, metres, radians), got '0,1'"))
       << other.output().toStdString();
+
+  Emulator seed({"--boot-seed", "12345678xyz"});
+  ASSERT_EQ(seed.wait_exit(60000), 2) << seed.output().toStdString();
+  EXPECT_TRUE(
+      seed.output().contains("trackstation-mps2: --boot-seed: expected 1..16 hex digits, got '12345678xyz'"))
+      << seed.output().toStdString();
 }
 
-/// Without semihosting the image boots with its defaults (its semihosting calls fault and are
-/// answered by the fault handler) and the bridge answers a Hello on the pty.
-TEST(EmulatedBoard, WithoutSemihostingItBootsAndTheBridgeAnswersHello) {
-  SKIP_WITHOUT_EMULATOR();
-  Emulator qemu({}, /*semihosting=*/false);
-  const auto pty = qemu.pty();
-  ASSERT_TRUE(pty.has_value()) << qemu.output().toStdString();
-  const int fd = ::open(pty->toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-  ASSERT_GE(fd, 0);
+struct BoardHellos {
+  std::optional<ts::link::Hello> bridge, robot;
+};
+
+/// A probe Hello to the bridge and to robot 0 every 500 ms on `pty` until both answered (60 s at most).
+BoardHellos exchange_hellos(const QString& pty) {
+  namespace link = ts::link;
+  BoardHellos got;
+  const int fd = ::open(pty.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return got;
   termios tio{};
   ::tcgetattr(fd, &tio);
   ::cfmakeraw(&tio);
   ::tcsetattr(fd, TCSANOW, &tio);
-
-  namespace link = ts::link;
   link::Deframer deframer;
-  std::optional<link::Hello> bridge_hello, robot_hello;
   std::uint8_t sequence = 0;
   std::array<std::uint8_t, 256> buffer{};
   // QEMU notices that a pty was opened within a second; a Hello every 500 ms until both answered.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   auto last_sent = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-  while ((!bridge_hello || !robot_hello) && std::chrono::steady_clock::now() < end) {
+  while ((!got.bridge || !got.robot) && std::chrono::steady_clock::now() < end) {
     if (std::chrono::steady_clock::now() - last_sent > std::chrono::milliseconds(500)) {
       last_sent = std::chrono::steady_clock::now();
       for (const std::uint8_t to : {link::address::kBridge, link::address::robot(0)}) {
         std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
         const auto n = link::encode_message(link::Hello{}, link::address::kStation, to, sequence++, wire);
-        ASSERT_TRUE(n.has_value());
-        ASSERT_EQ(::write(fd, wire.data(), *n), static_cast<ssize_t>(*n));
+        if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) continue;
       }
     }
     pollfd p{fd, POLLIN, 0};
@@ -235,16 +250,47 @@ TEST(EmulatedBoard, WithoutSemihostingItBootsAndTheBridgeAnswersHello) {
                   [&](const link::FrameView& f) {
                     const auto hello = link::decode_message<link::Hello>(f);
                     if (!hello || f.header.destination != link::address::kStation) return;
-                    if (f.header.source == link::address::kBridge) bridge_hello = *hello;
-                    if (f.header.source == link::address::robot(0)) robot_hello = *hello;
+                    if (f.header.source == link::address::kBridge) got.bridge = *hello;
+                    if (f.header.source == link::address::robot(0)) got.robot = *hello;
                   });
   }
   ::close(fd);
-  ASSERT_TRUE(bridge_hello.has_value()) << qemu.output().toStdString();
-  ASSERT_TRUE(robot_hello.has_value()) << qemu.output().toStdString();
-  EXPECT_EQ(robot_hello->firmware_major, 0);
-  EXPECT_EQ(robot_hello->firmware_minor, 1);
-  EXPECT_EQ(robot_hello->robot_id, 0);
+  return got;
+}
+
+/// Without semihosting the image boots with its defaults (its semihosting calls fault and are
+/// answered by the fault handler) and the bridge answers a Hello on the pty.
+TEST(EmulatedBoard, WithoutSemihostingItBootsAndTheBridgeAnswersHello) {
+  SKIP_WITHOUT_EMULATOR();
+  Emulator qemu({}, /*semihosting=*/false);
+  const auto pty = qemu.pty();
+  ASSERT_TRUE(pty.has_value()) << qemu.output().toStdString();
+  const BoardHellos hellos = exchange_hellos(*pty);
+  ASSERT_TRUE(hellos.bridge.has_value()) << qemu.output().toStdString();
+  ASSERT_TRUE(hellos.robot.has_value()) << qemu.output().toStdString();
+  EXPECT_EQ(hellos.robot->firmware_major, 0);
+  EXPECT_EQ(hellos.robot->firmware_minor, 1);
+  EXPECT_EQ(hellos.robot->robot_id, 0);
+  EXPECT_EQ(hellos.bridge->boot_id, 0u);
+  // The default seed (0): splitmix64's first word of 0.
+  ts::firmware::hal::SeededRandom zero(0);
+  EXPECT_EQ(hellos.robot->boot_id, ts::firmware::hal::draw_nonzero_u32(zero));
+}
+
+/// The launcher's --boot-seed is the robot's random source: its Hello carries the first non-zero u32 of
+/// splitmix64 from that seed.
+TEST(EmulatedBoard, TheBootSeedGivesTheRobotsBootId) {
+  SKIP_WITHOUT_EMULATOR();
+  Emulator qemu({"--boot-seed", "0123456789abcdef"});
+  const auto pty = qemu.pty();
+  ASSERT_TRUE(pty.has_value()) << qemu.output().toStdString();
+  const BoardHellos hellos = exchange_hellos(*pty);
+  ASSERT_TRUE(hellos.robot.has_value()) << qemu.output().toStdString();
+  ts::firmware::hal::SeededRandom expected(0x0123456789abcdefull);
+  const std::uint32_t boot_id = ts::firmware::hal::draw_nonzero_u32(expected);
+  EXPECT_EQ(hellos.robot->boot_id, boot_id);
+  ts::firmware::hal::SeededRandom zero(0);
+  EXPECT_NE(boot_id, ts::firmware::hal::draw_nonzero_u32(zero));  // the seed made the difference
 }
 
 }  // namespace

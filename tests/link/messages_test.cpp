@@ -60,9 +60,29 @@ TEST(Messages, TelemetryPoseRejectsInt24Min) {
 }
 
 TEST(Messages, HelloRoundTripAndLayout) {
-  const Hello m{1, 2, 3, 4, 0xA1B2C3D4u, 7, 0x11223344u, 0x05};
+  const Hello m{1, 2, 3, 4, 0xA1B2C3D4u, 7, 0x11223344u, 0x05, 0xB007CAFEu};
+  EXPECT_EQ(Hello::kPayloadSize, 18u);
+  EXPECT_EQ(raw_frame_size<Hello>(), 27u);
   EXPECT_EQ(round_trip(m), m);
-  EXPECT_EQ(payload_of(m), (Bytes{1, 2, 3, 4, 0xD4, 0xC3, 0xB2, 0xA1, 7, 0x44, 0x33, 0x22, 0x11, 0x05}));
+  EXPECT_EQ(payload_of(m), (Bytes{1, 2, 3, 4, 0xD4, 0xC3, 0xB2, 0xA1, 7, 0x44, 0x33, 0x22, 0x11, 0x05, 0xFE,
+                                  0xCA, 0x07, 0xB0}));
+}
+
+// The boot id at +14 made the Hello 18 bytes: the 14-byte layout before it is rejected by length.
+TEST(Messages, HelloOfTheFourteenByteLayoutIsRejected) {
+  Bytes p = payload_of(Hello{2, 0, 1, 0, 0x1F, 0, 0x5EED0001u, 0x02, 0x12345678u});
+  ASSERT_TRUE(Hello::decode(p).has_value());
+  p.resize(14);
+  EXPECT_FALSE(Hello::decode(p).has_value());
+  p.resize(19);
+  EXPECT_FALSE(Hello::decode(p).has_value());
+}
+
+TEST(Messages, GetStatusIsType0x31AndEmpty) {
+  EXPECT_EQ(static_cast<int>(GetStatus::kType), 0x31);
+  EXPECT_EQ(round_trip(GetStatus{}, address::kSessionFirst), GetStatus{});
+  EXPECT_EQ(raw_frame_size<GetStatus>(), 9u);
+  EXPECT_FALSE(GetStatus::decode(Bytes{0}).has_value());
 }
 
 TEST(Messages, HeartbeatRoundTripAndLayout) {
@@ -186,6 +206,7 @@ TEST(RadioBudget, EveryRadioMessageFitsOnePayload) {
   expect_fits_radio<Stop>();
   expect_fits_radio<EmergencyStop>();
   expect_fits_radio<Status>();
+  expect_fits_radio<GetStatus>();
   expect_fits_radio<TelemetryPose>();
   expect_fits_radio<TelemetryControl>();
   expect_fits_radio<LinkStats>();  // serial only, but it fits anyway

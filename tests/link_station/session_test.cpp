@@ -20,17 +20,22 @@ inline constexpr std::uint8_t kSession = address::kSessionFirst;
 
 /// The robot's answer to our Hello (station_id = kStationId: it takes us, at kSession), or with
 /// station_id 0 its boot Hello (for nobody).
-Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession) {
+/// The robot's boot id in the tests' Hellos (another one: the robot restarted).
+inline constexpr std::uint32_t kBootId = 0xB0070001u;
+
+Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession,
+                  std::uint32_t boot_id = kBootId) {
   Hello h;
   h.firmware_major = 1;
   h.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
   h.station_id = station_id;
   h.session_address = station_id == 0 ? 0 : session;
+  h.boot_id = boot_id;
   return h;
 }
 /// The robot's boot Hello.
-Hello boot_hello() {
-  return robot_hello(0);
+Hello boot_hello(std::uint32_t boot_id = kBootId) {
+  return robot_hello(0, 0, boot_id);
 }
 
 SessionConfig manual_config() {
@@ -114,41 +119,41 @@ TEST_F(SessionTest, HandshakeRetriesHelloAndFailsAfterTheTimeout) {
   EXPECT_EQ(count_of<Heartbeat>(sent), 0u);
 }
 
-TEST_F(SessionTest, LateAnswersToRetriedHellosAreNotARestartButANewHelloIs) {
+TEST_F(SessionTest, LateAnswersToRetriedHellosAreNotARestartButANewBootIdIs) {
   QStringList events;
   QObject::connect(&session, &Session::event, [&](const QString& e) { events << e; });
+  QStringList restarted;
+  QObject::connect(&session, &Session::robot_restarted,
+                   [&](const QString& reason, bool) { restarted << reason; });
   ASSERT_TRUE(session.start());
   run_for(1100);  // the first Hello and two retries, 500 ms apart
   ASSERT_EQ(count_of<Hello>(transport.take_sent()), 3u);
-  // The robot's boot Hello completes the handshake, then its answers to our three Hellos arrive
-  // late (a slow radio) while the upload starts: the same robot, no restart.
+  // The robot's answer completes the handshake, then its answers to our other Hellos arrive late (a
+  // slow radio) and its boot Hello too: the same boot id, the same robot, no restart.
   transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
   ASSERT_EQ(session.link_state(), LinkState::kUp);
   for (int i = 0; i < 3; ++i) {
     run_for(100);
     transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
   }
-  const auto restarts = [&] { return events.filter("said Hello again").size(); };
+  transport.feed(frame_of(boot_hello(), kRobot, robot_seq++, address::kStation));
+  const auto restarts = [&] { return events.filter("restarted (boot id").size(); };
   EXPECT_EQ(restarts(), 0) << events.join("\n").toStdString();
   EXPECT_EQ(session.link_state(), LinkState::kUp);
 
-  // The robot's boot Hello (for nobody) after the handshake: it restarted.
+  // Its boot Hello with another boot id: it restarted.
   run_for(200);
-  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
+  transport.feed(frame_of(boot_hello(0x2222), kRobot, 0, address::kStation));
   EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
-
-  // Also long after: an answer to our Hello (our station id) is never a restart, a boot Hello is.
-  ASSERT_TRUE(session.start());
-  run_for(600);  // two Hellos
-  transport.feed(frame_of(robot_hello(), kRobot, 0));
-  run_for(4000);
-  transport.feed(frame_of(robot_hello(), kRobot, 1));
+  ASSERT_EQ(restarted.size(), 1);
+  EXPECT_EQ(restarted[0], "robot restarted (boot id 0xb0070001 -> 0x00002222)");
+  // Its answer with that boot id takes it back, no second restart.
+  transport.feed(frame_of(robot_hello(kStationId, kSession, 0x2222), kRobot, 1));
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
   EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
-  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
-  EXPECT_EQ(restarts(), 2) << events.join("\n").toStdString();
 }
 
-TEST_F(SessionTest, ARestartWhoseBootHelloPassedForAnAnswerIsToldByTheHeartbeatsUptime) {
+TEST_F(SessionTest, ARestartWhoseBootHelloWasLostIsToldByItsNextHello) {
   QStringList events;
   QObject::connect(&session, &Session::event, [&](const QString& e) { events << e; });
   ASSERT_TRUE(session.start());
@@ -156,26 +161,20 @@ TEST_F(SessionTest, ARestartWhoseBootHelloPassedForAnAnswerIsToldByTheHeartbeats
   transport.feed(frame_of(robot_hello(), kRobot, robot_seq++));
   transport.feed(frame_of(Heartbeat{40'000, 0}, kRobot, robot_seq++));
   run_for(300);
-  transport.feed(frame_of(Heartbeat{40'300, 0}, kRobot, robot_seq++));
-  // The robot reboots and its boot Hello is lost: its next Heartbeat's uptime tells the restart.
-  const auto restarts = [&] { return events.filter("uptime went back").size(); };
+  transport.take_sent();
+  // The robot reboots and its boot Hello is lost: its heartbeats go to no session, so the station
+  // greets it again, and the answer's boot id tells the restart.
+  transport.feed(frame_of(Heartbeat{200, 0}, kRobot, 0, address::kStation));
+  const auto restarts = [&] { return events.filter("restarted (boot id").size(); };
   EXPECT_EQ(restarts(), 0) << events.join("\n").toStdString();
-  run_for(200);
-  transport.feed(frame_of(Heartbeat{200, 0}, kRobot, 1));  // uptime 40.3 s -> 0.2 s
+  EXPECT_EQ(session.link_state(), LinkState::kHandshaking);
+  EXPECT_EQ(count_of<Hello>(transport.take_sent()), 1u);
+  transport.feed(frame_of(robot_hello(kStationId, kSession, 0x3333), kRobot, 1, address::kStation));
   ASSERT_EQ(restarts(), 1) << events.join("\n").toStdString();
-  EXPECT_TRUE(events.filter("uptime went back").front().contains("40.3 s to 0.2 s"))
+  EXPECT_TRUE(events.filter("restarted (boot id").front().contains("0xb0070001 -> 0x00003333"))
       << events.join("\n").toStdString();
+  EXPECT_EQ(session.link_state(), LinkState::kUp);
   EXPECT_EQ(session.robot_state_source(), StateSource::kNone);
-  run_for(200);
-  transport.feed(frame_of(Heartbeat{400, 0}, kRobot, 2));  // onwards from the new boot: no second report
-  EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
-
-  // A restart told by its Hello is not told again by the next Heartbeat.
-  run_for(4000);
-  transport.feed(frame_of(boot_hello(), kRobot, 0, address::kStation));
-  transport.feed(frame_of(Heartbeat{10, 0}, kRobot, 1, address::kStation));
-  EXPECT_EQ(events.filter("said Hello again").size(), 1) << events.join("\n").toStdString();
-  EXPECT_EQ(restarts(), 1) << events.join("\n").toStdString();
 }
 
 TEST_F(SessionTest, FramesOfAnotherProtocolVersionAreToldAndNamedWhenTheHandshakeFails) {

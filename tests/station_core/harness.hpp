@@ -30,19 +30,24 @@ std::vector<std::uint8_t> frame_of(const Msg& msg, std::uint8_t source, std::uin
 inline constexpr std::uint32_t kStationId = 0x5EED0001u;
 inline constexpr std::uint8_t kSession = address::kSessionFirst;
 
+/// The robot's boot id in the tests' Hellos (another one: the robot restarted).
+inline constexpr std::uint32_t kBootId = 0xB0070001u;
+
 /// The robot's answer to our Hello (station_id = kStationId: it takes us, at kSession), or with
 /// station_id 0 its boot Hello (for nobody).
-inline Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession) {
+inline Hello robot_hello(std::uint32_t station_id = kStationId, std::uint8_t session = kSession,
+                         std::uint32_t boot_id = kBootId) {
   Hello h;
   h.firmware_major = 1;
   h.capabilities = capability::kTelemetry | capability::kTrajectoryUpload;
   h.station_id = station_id;
   h.session_address = station_id == 0 ? 0 : session;
+  h.boot_id = boot_id;
   return h;
 }
 /// The robot's boot Hello.
-inline Hello boot_hello() {
-  return robot_hello(0);
+inline Hello boot_hello(std::uint32_t boot_id = kBootId) {
+  return robot_hello(0, 0, boot_id);
 }
 
 /// A config with kStationId.

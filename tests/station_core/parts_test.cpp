@@ -21,24 +21,20 @@ TEST(Handshake, HellosAreDueEveryRetryUntilTheRobotAnswers) {
   EXPECT_FALSE(h.report_timeout(3000));
   EXPECT_TRUE(h.report_timeout(3001));
   EXPECT_FALSE(h.report_timeout(9000));  // once
-  EXPECT_EQ(h.on_robot_hello(3100), Handshake::RobotHello::kCompletes);
+  EXPECT_TRUE(h.on_robot_answer());
   EXPECT_TRUE(h.done());
   EXPECT_FALSE(h.hello_due(10000));
 }
 
-TEST(Handshake, LateAnswersAreCountedAgainstTheHellosSent) {
+TEST(Handshake, OnlyTheFirstAnswerCompletesIt) {
   Handshake h(500, 3000);
   h.begin(0);
   for (std::uint64_t t : {0, 500, 1000}) h.hello_sent(t);
-  EXPECT_EQ(h.on_robot_hello(1010), Handshake::RobotHello::kCompletes);  // the robot's boot Hello
-  EXPECT_EQ(h.on_robot_hello(1100), Handshake::RobotHello::kAnswer);
-  EXPECT_EQ(h.on_robot_hello(1200), Handshake::RobotHello::kAnswer);
-  EXPECT_EQ(h.on_robot_hello(1300), Handshake::RobotHello::kAnswer);
-  EXPECT_EQ(h.on_robot_hello(1400), Handshake::RobotHello::kRestart);  // every answer came
+  EXPECT_TRUE(h.on_robot_answer());
+  EXPECT_FALSE(h.on_robot_answer());  // late answers to the retries
+  EXPECT_FALSE(h.on_robot_answer());
   h.begin(5000);
-  h.hello_sent(5000);
-  EXPECT_EQ(h.on_robot_hello(5010), Handshake::RobotHello::kCompletes);
-  EXPECT_EQ(h.on_robot_hello(9000), Handshake::RobotHello::kRestart);  // long after our last Hello
+  EXPECT_TRUE(h.on_robot_answer());
 }
 
 TEST(Handshake, NoTimeoutIsReportedAfterTheTransportCameBack) {
@@ -48,21 +44,24 @@ TEST(Handshake, NoTimeoutIsReportedAfterTheTransportCameBack) {
   h.transport_back();
   h.begin(100);
   EXPECT_FALSE(h.report_timeout(10000));
-  EXPECT_EQ(h.on_robot_hello(10000), Handshake::RobotHello::kCompletes);
+  EXPECT_TRUE(h.on_robot_answer());
   EXPECT_TRUE(h.take_after_reopen());
   EXPECT_FALSE(h.take_after_reopen());
 }
 
-TEST(Handshake, AnUptimeThatWentBackIsARestartButTheWrapIsNot) {
+TEST(Handshake, AnotherBootIdIsARestartTheSameOneIsNot) {
   Handshake h(500, 3000);
-  EXPECT_FALSE(h.on_robot_uptime(40'000));
-  EXPECT_FALSE(h.on_robot_uptime(40'300));
-  EXPECT_EQ(h.on_robot_uptime(200), 40'300u);
-  EXPECT_FALSE(h.on_robot_uptime(400));
-  EXPECT_FALSE(h.on_robot_uptime(0xFFFF'FF00u));
-  EXPECT_FALSE(h.on_robot_uptime(100));  // 49.7 days: the u32 wrapped
-  h.forget_uptime();
-  EXPECT_FALSE(h.on_robot_uptime(50));
+  EXPECT_FALSE(h.robot_boot_id());
+  EXPECT_FALSE(h.on_robot_boot_id(0x1111));  // the first one seen
+  EXPECT_EQ(h.robot_boot_id(), 0x1111u);
+  EXPECT_FALSE(h.on_robot_boot_id(0x1111));
+  EXPECT_EQ(h.on_robot_boot_id(0x2222), 0x1111u);
+  EXPECT_FALSE(h.on_robot_boot_id(0x2222));
+  EXPECT_FALSE(h.on_robot_boot_id(0));  // no boot id: tells nothing, forgets nothing
+  EXPECT_EQ(h.robot_boot_id(), 0x2222u);
+  // A new handshake (a reopen) keeps it: a robot that restarted meanwhile is seen at its Hello.
+  h.begin(100);
+  EXPECT_EQ(h.on_robot_boot_id(0x3333), 0x2222u);
 }
 
 TEST(HeartbeatSchedule, PeriodUptimeAndLastSeen) {

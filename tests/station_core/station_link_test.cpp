@@ -68,26 +68,33 @@ TEST(StationLink, HandshakeRetriesEvery500MsAndFailsOnceAfterThreeSeconds) {
   EXPECT_EQ(count_of<Heartbeat>(sent), 0u);
 }
 
-TEST(StationLink, ARobotHelloNobodyAskedForIsARestartALateAnswerIsNot) {
+TEST(StationLink, HellosWithTheSameBootIdAreTheSameRobotAnotherBootIdIsARestart) {
   Harness h;
   h.start();
   h.run_for(1100);  // three Hellos
   h.feed(frame_of(robot_hello(), kRobot, h.robot_seq++));
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3; ++i) {  // late answers to the retries
     h.run_for(100);
     h.feed(frame_of(robot_hello(), kRobot, h.robot_seq++));
   }
+  // The robot's boot Hello arriving after its answer (it crossed our first Hello): the same boot id.
+  h.feed(frame_of(test::boot_hello(), kRobot, h.robot_seq++, address::kStation));
+  h.run_for(5000);
+  h.feed(frame_of(robot_hello(), kRobot, h.robot_seq++));  // long after: still the same robot run
   EXPECT_TRUE(h.of<events::RobotRestarted>().empty());
   EXPECT_EQ(h.link.source_address(), test::kSession);
-  h.run_for(200);
+  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
+  EXPECT_EQ(h.link.robot_boot_id(), test::kBootId);
   h.take_sent();
-  // The robot's boot Hello (for nobody) after the handshake: it restarted and owns nobody, so the
-  // station says Hello again from the unassigned address.
-  h.feed(frame_of(test::boot_hello(), kRobot, 0, address::kStation));
+  // Its boot Hello with another boot id: it restarted and owns nobody, so the station says Hello
+  // again from the unassigned address.
+  h.feed(frame_of(test::boot_hello(0xB0070002u), kRobot, 0, address::kStation));
   const auto restarts = h.of<events::RobotRestarted>();
   ASSERT_EQ(restarts.size(), 1u);
-  EXPECT_FALSE(restarts[0].by_uptime);
-  EXPECT_EQ(text(restarts[0]), "robot 0 said Hello again (it restarted?)");
+  EXPECT_EQ(restarts[0].old_boot_id, test::kBootId);
+  EXPECT_EQ(restarts[0].new_boot_id, 0xB0070002u);
+  EXPECT_FALSE(restarts[0].run_aborted);
+  EXPECT_EQ(text(restarts[0]), "robot 0 restarted (boot id 0xb0070001 -> 0xb0070002); saying Hello again");
   EXPECT_EQ(h.link.robot_state_source(), StateSource::kNone);
   EXPECT_EQ(h.link.source_address(), address::kStation);
   EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
@@ -97,17 +104,98 @@ TEST(StationLink, ARobotHelloNobodyAskedForIsARestartALateAnswerIsNot) {
   EXPECT_EQ(sent[0].as<Hello>()->station_id, test::kStationId);
 }
 
-TEST(StationLink, ARestartIsToldByTheHeartbeatsUptimeGoingBack) {
+// The timing rule before the boot id took a robot Hello within 3 s of our last Hello for a late
+// answer: a robot that restarted that soon, whose boot Hello was lost, was not seen until its
+// heartbeat's uptime went back. Its first Hello with the new boot id tells it now.
+TEST(StationLink, ARestartWithin3sOfTheLastHelloIsSeenAtTheFirstHelloWithTheNewBootId) {
   Harness h;
-  h.handshake();
-  h.feed(frame_of(Heartbeat{40'300, 0}, kRobot, h.robot_seq++));
-  h.feed(frame_of(Heartbeat{200, 0}, kRobot, 1));
+  h.start();
+  h.run_for(1100);  // three Hellos, the last 100 ms ago
+  h.feed(frame_of(robot_hello(), kRobot, h.robot_seq++));
+  ASSERT_EQ(h.link.link_state(), LinkState::kUp);
+  h.take_sent();
+  h.events.clear();
+  h.run_for(400);
+  // The robot restarts (its boot Hello lost) and answers one of our Hellos: 500 ms after our last.
+  h.feed(frame_of(robot_hello(test::kStationId, test::kSession, 0x0000BEEFu), kRobot, 0));
   const auto restarts = h.of<events::RobotRestarted>();
   ASSERT_EQ(restarts.size(), 1u);
-  EXPECT_TRUE(restarts[0].by_uptime);
-  EXPECT_EQ(text(restarts[0]), "robot 0 restarted (its uptime went back from 40.3 s to 0.2 s)");
-  h.feed(frame_of(Heartbeat{400, 0}, kRobot, 2));
+  EXPECT_EQ(restarts[0].old_boot_id, test::kBootId);
+  EXPECT_EQ(restarts[0].new_boot_id, 0x0000BEEFu);
+  // That Hello names us with a session address: it takes us back, the handshake is done again.
+  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
+  EXPECT_EQ(h.link.source_address(), test::kSession);
+  EXPECT_EQ(h.of<events::HandshakeDone>().size(), 1u);
+  EXPECT_EQ(h.link.robot_boot_id(), 0x0000BEEFu);
+  // A heartbeat's uptime going back is no restart of its own any more (one rule: the boot id).
+  h.feed(frame_of(Heartbeat{40'300, 0}, kRobot, 1));
+  h.feed(frame_of(Heartbeat{200, 0}, kRobot, 2));
   EXPECT_EQ(h.of<events::RobotRestarted>().size(), 1u);
+}
+
+TEST(StationLink, ARestartMidRunAbortsItForgetsTheUploadAndTakesTheRobotBack) {
+  Harness h;
+  h.handshake();
+  // An upload in progress, then (another time) a run: the restart ends both.
+  std::vector<TrajectorySampleWire> samples(50);
+  ASSERT_TRUE(h.link.upload(samples, 100, h.now));
+  ASSERT_NE(h.link.uploader(), nullptr);
+  h.link.start_run(0x12345678, 0.f, 0.f, 0.f, h.now);
+  TelemetrySample t;
+  t.flags = telemetry_flag::kRunning;
+  h.feed(frame_of(telemetry_pose(t), kRobot, h.robot_seq++));
+  h.feed(frame_of(telemetry_control(t), kRobot, h.robot_seq++));
+  ASSERT_EQ(h.link.robot_state(), RobotState::kRunning);
+  h.run_for(300);
+  h.take_sent();
+  h.events.clear();
+
+  h.feed(frame_of(test::boot_hello(0x00C0FFEEu), kRobot, 0, address::kStation));
+  const auto restarts = h.of<events::RobotRestarted>();
+  ASSERT_EQ(restarts.size(), 1u);
+  EXPECT_TRUE(restarts[0].run_aborted);
+  EXPECT_EQ(restarts[0].reason(), "robot restarted (boot id 0xb0070001 -> 0x00c0ffee)");
+  EXPECT_TRUE(
+      contains(h.lines(), "robot 0 restarted (boot id 0xb0070001 -> 0x00c0ffee); the run was aborted"));
+  const auto finished = h.of<events::UploadFinished>();
+  ASSERT_EQ(finished.size(), 1u);
+  EXPECT_FALSE(finished[0].ok);
+  EXPECT_EQ(finished[0].reason, "robot restarted (boot id 0xb0070001 -> 0x00c0ffee)");
+  EXPECT_EQ(h.link.uploader(), nullptr);  // the upload is forgotten
+  EXPECT_FALSE(h.link.robot_state().has_value());
+  EXPECT_EQ(h.link.source_address(), address::kStation);
+  // Nothing more of the old run is sent: no StartRun, no upload chunks; Hellos to take it back.
+  h.run_for(1000);
+  const auto sent = h.take_sent();
+  EXPECT_EQ(count_of<StartRun>(sent), 0u);
+  EXPECT_EQ(count_of<UploadChunk>(sent) + count_of<UploadBegin>(sent), 0u);
+  EXPECT_GE(count_of<Hello>(sent), 2u);
+  EXPECT_TRUE(h.of<events::StartFailed>().empty());  // the restart is the reason, told once
+}
+
+TEST(StationLink, GetStatusIsRetriedUntilAStatusAndTimesOut) {
+  Harness h;
+  h.handshake();
+  h.link.request_status(h.now);
+  auto sent = h.take_sent();
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_TRUE(sent[0].as<GetStatus>());
+  EXPECT_EQ(sent[0].header.destination, kRobot);
+  EXPECT_EQ(sent[0].header.source, test::kSession);
+  h.run_for(300);
+  EXPECT_EQ(count_of<GetStatus>(h.take_sent()), 1u);  // resent after 300 ms
+  h.feed(frame_of(Status{RobotState::kLoaded, 0}, kRobot, h.robot_seq++));
+  EXPECT_EQ(h.link.robot_state(), RobotState::kLoaded);
+  h.run_for(3000);
+  EXPECT_EQ(count_of<GetStatus>(h.take_sent()), 0u);
+  EXPECT_TRUE(h.of<events::RequestUnconfirmed>().empty());
+
+  h.link.request_status(h.now);
+  h.run_for(3100);
+  const auto unanswered = h.of<events::RequestUnconfirmed>();
+  ASSERT_EQ(unanswered.size(), 1u);
+  EXPECT_EQ(unanswered[0].request, MessageType::kGetStatus);
+  EXPECT_TRUE(contains(h.lines(), "GetStatus not answered by the robot"));
 }
 
 TEST(StationLink, ParametersAreRetriedComparedAndTimedOut) {
@@ -171,13 +259,19 @@ TEST(StationLink, LinkLostOnSilenceRestoredByTheNextFrameWithTheRobotsState) {
   h.take_sent();
   h.run_for(400);
   EXPECT_GE(count_of<Heartbeat>(h.take_sent()), 2u);  // the robot may still hear us
+  // The robot's next frame restores the link; the station asks for the state it missed.
+  h.feed(frame_of(Heartbeat{9000, 0}, kRobot, h.robot_seq++));
+  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
+  EXPECT_EQ(count_of<GetStatus>(h.take_sent()), 1u);
+  EXPECT_TRUE(h.of<events::Reconnected>().empty());
   Status st;
   st.state = RobotState::kRunning;
   h.feed(frame_of(st, kRobot, h.robot_seq++));
-  EXPECT_EQ(h.link.link_state(), LinkState::kUp);
   const auto back = h.of<events::Reconnected>();
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].description, "link restored; robot state running");
+  h.run_for(600);
+  EXPECT_EQ(count_of<GetStatus>(h.take_sent()), 0u);  // answered: not sent again
 }
 
 TEST(StationLink, NothingIsWrittenWhileTheTransportIsLostAndTheHandshakeStartsAgainWhenBack) {

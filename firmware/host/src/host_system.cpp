@@ -28,6 +28,7 @@
 #include "trackstation/firmware/hal/motor_driver.hpp"
 #include "trackstation/firmware/hal/radio.hpp"
 #include "trackstation/firmware/hal/serial_port.hpp"
+#include "trackstation/firmware/host_random.hpp"
 #include "trackstation/firmware/robot_app.hpp"
 
 namespace ts::firmware::host {
@@ -197,7 +198,7 @@ struct HostSystem::Impl {
         motors(clock, c.motor_fault_at_ms),
         encoders(body),
         bridge(uart, bridge_radio),
-        robot(robot_config(c), robot_radio, motors, encoders) {
+        robot(robot_config(c), robot_radio, motors, encoders, c.random ? *c.random : host_random) {
     bridge_radio.connect(robot_radio);
     robot_radio.connect(bridge_radio);
     body.reset(c.initial_pose);
@@ -239,6 +240,7 @@ struct HostSystem::Impl {
   core::RobotBody body;
   HostMotorDriver motors;
   HostEncoders encoders;
+  HostRandom host_random;  // the robot's random source unless the config gives one
   bridge::BridgeApp bridge;
   robot::RobotApp robot;
   HostCounters counters;

@@ -57,16 +57,22 @@ core::BodyVelocityT<Real> tracking_command(const link::ParameterValues& p,
   return core::linear_tracking_law(ref.v_mps, ref.omega_radps, e, gains);       // Eqs. 13, 17
 }
 
+std::uint32_t draw_boot_id(hal::RandomSource& random) {
+  const std::uint32_t id = hal::draw_nonzero_u32(random);
+  return id != 0 ? id : kFallbackBootId;
+}
+
 }  // namespace
 
 RobotApp::RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDriver& motors,
-                   hal::Encoders& encoders)
+                   hal::Encoders& encoders, hal::RandomSource& random)
     : config_(config),
       radio_(radio),
       motors_(motors),
       encoders_(encoders),
       wheel_radius_m_(static_cast<Real>(config.geometry.wheel_radius_m)),
       wheel_base_m_(static_cast<Real>(config.geometry.wheel_base_m)),
+      boot_id_(draw_boot_id(random)),
       heartbeat_(config.failsafe_timeout_ms),
       odometry_(config.geometry, config.counts_per_wheel_rev) {
   // Defaults: the paper's fixed gains (Table 1), Ts, the motor driver's limits.
@@ -133,6 +139,7 @@ void RobotApp::send_hello(std::uint8_t destination, std::uint32_t station_id, st
   hello.capabilities = link::capability::kTelemetry | link::capability::kTrajectoryUpload |
                        link::capability::kScheduledGains | link::capability::kControllerSelection;
   hello.robot_id = config_.robot_id;
+  hello.boot_id = boot_id_;
   send(hello, destination);
 }
 
@@ -316,6 +323,13 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
     case link::MessageType::kGetParameters:
       if (link::decode_message<link::GetParameters>(frame)) {
         send(link::Parameters{params_}, from);
+      } else {
+        malformed = true;
+      }
+      break;
+    case link::MessageType::kGetStatus:
+      if (link::decode_message<link::GetStatus>(frame)) {
+        report_status(0);
       } else {
         malformed = true;
       }

@@ -59,6 +59,7 @@ std::optional<std::size_t> Hello::encode(std::span<std::uint8_t> out) const {
   w.u8(robot_id);
   w.u32(station_id);
   w.u8(session_address);
+  w.u32(boot_id);
   return w.result();
 }
 
@@ -74,6 +75,7 @@ std::optional<Hello> Hello::decode(std::span<const std::uint8_t> in) {
   m.robot_id = r.u8();
   m.station_id = r.u32();
   m.session_address = r.u8();
+  m.boot_id = r.u32();
   if (!r.done()) return std::nullopt;
   return m;
 }

@@ -206,6 +206,13 @@ RunProcedure::RunProcedure(Session& session, RunPlan plan, QObject* parent)
     emit phase_changed(phase_, text);
     check_robot_state();
   });
+  c(&session_, &Session::robot_restarted, this, [this](const QString& reason, bool) {
+    // What the procedure set up on the robot (parameters, the verified upload, the run) is gone.
+    if (phase_ == RunPhase::kIdle || phase_ == RunPhase::kHandshake || phase_ == RunPhase::kFinished ||
+        phase_ == RunPhase::kFailed)
+      return;
+    fail(reason);
+  });
   c(&session_.transport(), &Transport::time_advanced, this, [this] { check_link(); });
   timer_.setInterval(50);
   timer_.callOnTimeout(this, &RunProcedure::check_link);

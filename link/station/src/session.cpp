@@ -72,6 +72,11 @@ void Session::request_parameters() {
   flush();
 }
 
+void Session::request_status() {
+  link_.request_status(now_ms());
+  flush();
+}
+
 bool Session::upload(std::vector<TrajectorySampleWire> samples, std::uint16_t sample_time_ms) {
   const bool ok = link_.upload(std::move(samples), sample_time_ms, now_ms());
   flush();
@@ -138,6 +143,8 @@ void Session::deliver(const LinkEvent& e) {
           emit bridge_link_stats(ev.stats);
         } else if constexpr (std::is_same_v<T, events::Reconnected>) {
           emit reconnected(q(ev.description));
+        } else if constexpr (std::is_same_v<T, events::RobotRestarted>) {
+          emit robot_restarted(q(ev.reason()), ev.run_aborted);
         }
       },
       e);

@@ -1,5 +1,6 @@
 // robot-k64f.elf: the robot application (firmware/robot) on the FRDM-K64F: radio on header J6, the
-// wheel encoders on FTM1/FTM2, the motor drivers on FTM0 PWM + direction, 1 ms ticks from the PIT.
+// wheel encoders on FTM1/FTM2, the motor drivers on FTM0 PWM + direction, 1 ms ticks from the PIT,
+// the boot id from the RNGA.
 // The robot is the paper's (core::DriveGeometry and robot::RobotConfig defaults), robot id 0.
 //
 // Context: main() is the only thread; the drivers' interrupt handlers feed it.
@@ -7,6 +8,7 @@
 #include "trackstation/firmware/k64f/board.hpp"
 #include "trackstation/firmware/k64f/ftm_encoders.hpp"
 #include "trackstation/firmware/k64f/ftm_motor_driver.hpp"
+#include "trackstation/firmware/k64f/rnga_random.hpp"
 #include "trackstation/firmware/robot_app.hpp"
 #include "trackstation/link/frame.hpp"
 
@@ -36,7 +38,9 @@ k64f::FtmEncoders g_encoders{false, false};
 // Full scale of the drivers' speed command: the profile's rim speed limit at the wheel.
 k64f::FtmMotorDriver g_motors{g_config.max_wheel_speed_mps /
                               static_cast<float>(g_config.geometry.wheel_radius_m)};
-robot::RobotApp g_app{g_config, g_radio, g_motors, g_encoders};
+// The boot id is drawn from the RNGA when g_app is constructed (static initialisation, before main()).
+k64f::RngaRandom g_random;
+robot::RobotApp g_app{g_config, g_radio, g_motors, g_encoders, g_random};
 
 }  // namespace
 

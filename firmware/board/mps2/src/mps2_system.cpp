@@ -19,8 +19,9 @@ Mps2System::Mps2System(const Mps2Config& config, hal::SerialPort& serial)
       robot_radio_(to_bridge_, to_robot_, now_ms_, config.radio_latency_ms),
       body_(config.profile, config.seed),
       encoders_(body_),
+      random_(config.boot_seed),
       bridge_(serial, bridge_radio_),
-      robot_(robot_config(config), robot_radio_, motors_, encoders_) {
+      robot_(robot_config(config), robot_radio_, motors_, encoders_, random_) {
   body_.reset(config.initial_pose);
 }
 

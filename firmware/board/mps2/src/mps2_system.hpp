@@ -22,6 +22,7 @@
 #include "trackstation/firmware/bridge_app.hpp"
 #include "trackstation/firmware/hal/encoders.hpp"
 #include "trackstation/firmware/hal/motor_driver.hpp"
+#include "trackstation/firmware/hal/random.hpp"
 #include "trackstation/firmware/hal/serial_port.hpp"
 #include "trackstation/firmware/robot_app.hpp"
 
@@ -38,6 +39,9 @@ struct Mps2Config {
   std::uint32_t radio_latency_ms = 10;  ///< one way
   std::uint32_t baud = 115200;          ///< UART0 (QEMU ignores it: bytes move at once)
   std::uint32_t speed = 1;              ///< board ms per ms of the emulator's clock (1..50)
+  /// The seed of the robot's random source (its boot id): QEMU's mps2 has no RNG, so the launcher
+  /// draws one and hands it in (--boot-seed); expanded by splitmix64. A test seed, not entropy.
+  std::uint64_t boot_seed = 0;
 };
 
 /// The motor drivers of core's plant: setpoints held until the next call, never a fault.
@@ -88,6 +92,7 @@ class Mps2System {
   core::RobotBody body_;
   PlantMotorDriver motors_;
   PlantEncoders encoders_;
+  hal::SeededRandom random_;
   bridge::BridgeApp bridge_;
   robot::RobotApp robot_;
 };

@@ -66,6 +66,26 @@ std::optional<std::uint64_t> parse_unsigned(std::string_view s, std::uint64_t ma
   return v;
 }
 
+/// 1..16 hex digits (either case, no prefix): a 64-bit value.
+std::optional<std::uint64_t> parse_hex64(std::string_view s) {
+  if (s.empty() || s.size() > 16) return std::nullopt;
+  std::uint64_t v = 0;
+  for (const char c : s) {
+    std::uint64_t d = 0;
+    if (c >= '0' && c <= '9') {
+      d = static_cast<std::uint64_t>(c - '0');
+    } else if (c >= 'a' && c <= 'f') {
+      d = static_cast<std::uint64_t>(c - 'a' + 10);
+    } else if (c >= 'A' && c <= 'F') {
+      d = static_cast<std::uint64_t>(c - 'A' + 10);
+    } else {
+      return std::nullopt;
+    }
+    v = v << 4 | d;
+  }
+  return v;
+}
+
 void append(char* out, std::size_t size, std::string_view text) {
   std::size_t n = std::strlen(out);
   for (const char c : text) {
@@ -143,8 +163,13 @@ OptionsResult parse_options(const char* line, Mps2Config& config) {
       const auto v = parse_unsigned(value, 0xEE);
       if (!v) return failure(token, "0..238", value);
       config.robot_id = static_cast<std::uint8_t>(*v);
+    } else if (token == "--boot-seed") {
+      const auto v = parse_hex64(value);
+      if (!v) return failure(token, "1..16 hex digits", value);
+      config.boot_seed = *v;
     } else {
-      return failure("option", "--speed, --failsafe-ms, --initial, --seed, --latency-ms or --robot-id",
+      return failure("option",
+                     "--speed, --failsafe-ms, --initial, --seed, --latency-ms, --robot-id or --boot-seed",
                      token);
     }
   }

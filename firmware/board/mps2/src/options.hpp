@@ -9,6 +9,9 @@
 //   --seed N          plant noise seed (default 1)
 //   --latency-ms N    one-way radio latency [ms] (default 10)
 //   --robot-id N      robot N at address 0x10 + N (default 0)
+//   --boot-seed HEX   seed of the robot's random source (its boot id), 1..16 hex digits (default 0);
+//                     the launcher draws it from getrandom(2): QEMU's mps2 has no RNG. A test seed,
+//                     not entropy.
 //
 // Context: main() before anything starts. No heap (no strtod: newlib's allocates); the numbers are
 // parsed here. Errors name the option and the text.

@@ -6,6 +6,10 @@
 
 namespace ts::link::station {
 
+std::string events::RobotRestarted::reason() const {
+  return "robot restarted (boot id " + detail::hex32(old_boot_id) + " -> " + detail::hex32(new_boot_id) + ")";
+}
+
 std::string text(const LinkEvent& e) {
   return std::visit(
       [](const auto& ev) -> std::string {
@@ -19,12 +23,11 @@ std::string text(const LinkEvent& e) {
         } else if constexpr (std::is_same_v<T, events::VersionMismatch>) {
           return ev.text;
         } else if constexpr (std::is_same_v<T, events::RobotRestarted>) {
-          const std::string robot = "robot " + std::to_string(ev.robot_id);
-          if (!ev.by_uptime) return robot + " said Hello again (it restarted?)";
-          return robot + " restarted (its uptime went back from " +
-                 detail::format("%.1f", ev.uptime_before_ms / 1000.0) + " s to " +
-                 detail::format("%.1f", ev.uptime_after_ms / 1000.0) + " s)";
+          // "robot 0 restarted (boot id 0x... -> 0x...); the run was aborted; saying Hello again"
+          return "robot " + std::to_string(ev.robot_id) + ev.reason().substr(5) +
+                 (ev.run_aborted ? "; the run was aborted" : "") + "; saying Hello again";
         } else if constexpr (std::is_same_v<T, events::RequestUnconfirmed>) {
+          if (ev.request == MessageType::kGetStatus) return "GetStatus not answered by the robot";
           return ev.request == MessageType::kStop ? "Stop not confirmed by the robot"
                                                   : "EmergencyStop not confirmed by the robot";
         } else if constexpr (std::is_same_v<T, events::RobotStateChanged>) {

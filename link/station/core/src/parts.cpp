@@ -17,40 +17,18 @@ namespace ts::link::station {
 
 void Handshake::begin(std::uint64_t now_ms) {
   done_ = false;
-  hellos_unanswered_ = 0;
   timeout_reported_ = false;
   started_ms_ = now_ms;
 }
 
 void Handshake::hello_sent(std::uint64_t now_ms) {
   last_hello_ms_ = now_ms;
-  ++hellos_unanswered_;
 }
 
 bool Handshake::report_timeout(std::uint64_t now_ms) {
   if (done_ || after_reopen_ || timeout_reported_ || now_ms - started_ms_ <= timeout_ms_) return false;
   timeout_reported_ = true;
   return true;
-}
-
-Handshake::RobotHello Handshake::on_robot_hello(std::uint64_t now_ms) {
-  if (!done_) {
-    done_ = true;
-    return RobotHello::kCompletes;
-  }
-  // The first Hello may have been the robot's own boot Hello, so every Hello we sent may still be
-  // answered: those answers are the same robot, the same stream, no restart.
-  const bool answer = hellos_unanswered_ > 0 && now_ms - last_hello_ms_ < timeout_ms_;
-  hellos_unanswered_ = answer ? hellos_unanswered_ - 1 : 0;
-  return answer ? RobotHello::kAnswer : RobotHello::kRestart;
-}
-
-std::optional<std::uint32_t> Handshake::on_robot_uptime(std::uint32_t uptime_ms) {
-  std::optional<std::uint32_t> went_back;
-  if (robot_uptime_ms_ && uptime_ms < *robot_uptime_ms_ && *robot_uptime_ms_ - uptime_ms < (1u << 31))
-    went_back = robot_uptime_ms_;
-  robot_uptime_ms_ = uptime_ms;
-  return went_back;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -185,6 +163,21 @@ events::UploadFinished StationUpload::finish() {
       f.reason = result_ && f.robot_hash != f.station_hash ? hashes : "no result from the robot";
       break;
   }
+  return f;
+}
+
+std::optional<events::UploadFinished> StationUpload::forget(const std::string& reason) {
+  const bool was_active = active();
+  std::optional<events::UploadFinished> f;
+  if (was_active) {
+    f.emplace();
+    f->station_hash = sender_->hash();
+    f->reason = reason;
+  }
+  active_ = false;
+  sender_.reset();
+  result_.reset();
+  begin_sent_ms_.reset();
   return f;
 }
 

@@ -105,7 +105,6 @@ void StationLink::start(std::uint64_t now_ms, std::string transport) {
   transport_ = std::move(transport);
   open_ = true;
   started_ = true;
-  handshake_.forget_uptime();
   heartbeats_.start(now_ms);
   statistics_.start_rates(now_ms);
   begin_handshake(now_ms);
@@ -163,6 +162,11 @@ void StationLink::request_parameters(std::uint64_t now_ms) {
   sent_parameters_.reset();
   parameter_request_ = RetriedRequest::of(GetParameters{});
   send_request(*parameter_request_, now_ms);
+}
+
+void StationLink::request_status(std::uint64_t now_ms) {
+  status_request_ = RetriedRequest::of(GetStatus{});
+  send_request(*status_request_, now_ms);
 }
 
 bool StationLink::upload(std::vector<TrajectorySampleWire> samples, std::uint16_t sample_time_ms,
@@ -282,10 +286,13 @@ void StationLink::on_bridge_frame(const FrameView& frame, NodeStats& node, std::
   }
 }
 
-void StationLink::link_back(std::uint64_t now_ms, const char* how) {
+void StationLink::link_back(std::uint64_t now_ms, const char* how, bool ask_status) {
   recovered_ms_ = now_ms;
   recovered_how_ = how;
   robot_.forget_source();
+  // Frames again without a Hello: the robot's Status of what happened meanwhile (its failsafe) went
+  // to nobody. Ask for it rather than wait for the next state change.
+  if (ask_status) request_status(now_ms);
 }
 
 void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
@@ -294,7 +301,7 @@ void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
   last_rx_robot_sequence_ = frame.header.sequence;
   if (link_state_ == LinkState::kLost && handshake_.done()) {
     set_link_state(LinkState::kUp, "frames from the robot again");
-    link_back(now_ms, "link restored");
+    link_back(now_ms, "link restored", true);
   }
 
   switch (frame.header.type) {
@@ -309,13 +316,6 @@ void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
       const auto hb = decode_message<Heartbeat>(frame);
       if (!hb) break;
       ++node.heartbeats;
-      // The robot's uptime restarts at its boot: one that went back means a restart, also one whose
-      // boot Hello was taken for the answer to one of our Hellos.
-      if (const auto before = handshake_.on_robot_uptime(hb->uptime_ms)) {
-        report(events::RobotRestarted{config_.robot_id, true, *before, hb->uptime_ms});
-        deframer_.sequences().reset(frame.header.source);
-        robot_.forget_source();
-      }
       if (source_address_ != address::kStation && frame.header.destination == address::kStation) {
         // The robot's heartbeat to no session: it restarted or our silence freed it. Take it again.
         source_address_ = address::kStation;
@@ -384,17 +384,13 @@ void StationLink::on_robot_frame(const FrameView& frame, std::uint64_t now_ms) {
 }
 
 void StationLink::on_robot_hello(const FrameView& frame, const Hello& h, std::uint64_t now_ms) {
+  // Every robot Hello carries its boot id (an answer to another station's too): another one than
+  // before means the robot restarted, however soon after its last Hello.
+  if (const auto before = handshake_.on_robot_boot_id(h.boot_id)) on_robot_restart(frame, h, *before, now_ms);
   if (h.station_id != 0 && h.station_id != config_.station_id) return;  // an answer to another station
   if (h.station_id == 0) {
-    // The robot's boot Hello, for nobody: before the handshake our next Hello gets the answer; after
-    // it the robot restarted and owns nobody: take it again.
-    if (!handshake_.done()) return;
-    deframer_.sequences().reset(frame.header.source);
-    report(events::RobotRestarted{h.robot_id, false, 0, 0});
-    handshake_.forget_uptime();  // told once: its next Heartbeat sets a new reference
-    robot_.forget_source();
-    source_address_ = address::kStation;
-    begin_handshake(now_ms);
+    // The robot's boot Hello, for nobody (or an answer to a probe): before the handshake our next
+    // Hello gets the answer. After a restart on_robot_restart has greeted it again.
     return;
   }
   if (h.session_address == 0) {
@@ -407,8 +403,7 @@ void StationLink::on_robot_hello(const FrameView& frame, const Hello& h, std::ui
     return;
   }
   source_address_ = h.session_address;
-  const Handshake::RobotHello kind = handshake_.on_robot_hello(now_ms);
-  if (kind != Handshake::RobotHello::kCompletes) return;  // a late answer to one of our Hellos
+  if (!handshake_.on_robot_answer()) return;  // a late answer to one of our Hellos: the same robot run
   deframer_.sequences().reset(frame.header.source);
   statistics_.note_rtt(statistics_.counters().robot, handshake_.last_hello_ms(), now_ms);
   const bool after_reopen = handshake_.take_after_reopen();
@@ -416,12 +411,38 @@ void StationLink::on_robot_hello(const FrameView& frame, const Hello& h, std::ui
                  "robot " + std::to_string(h.robot_id) + " said Hello (protocol " +
                      std::to_string(h.protocol_version) + ", firmware " + std::to_string(h.firmware_major) +
                      "." + std::to_string(h.firmware_minor) + "." + std::to_string(h.firmware_patch) + ")");
-  if (after_reopen) link_back(now_ms, "reconnected");
+  if (after_reopen) link_back(now_ms, "reconnected", false);  // its Status follows its Hello
   send_heartbeat(now_ms);
   report(events::HandshakeDone{h});
 }
 
+void StationLink::on_robot_restart(const FrameView& frame, const Hello& h, std::uint32_t old_boot_id,
+                                   std::uint64_t now_ms) {
+  events::RobotRestarted restarted{h.robot_id, old_boot_id, h.boot_id, false};
+  const auto state = robot_.state();
+  restarted.run_aborted = start_request_.has_value() || robot_.stopping(now_ms) ||
+                          (robot_.source() != StateSource::kNone && state == RobotState::kRunning);
+  report(restarted);
+  // What the robot held is gone: its sequence numbers, the session address it gave us, the upload
+  // (verified or not), what it was asked and its state.
+  deframer_.sequences().reset(frame.header.source);
+  source_address_ = address::kStation;
+  if (auto finished = upload_.forget(restarted.reason())) report(*finished);
+  start_request_.reset();
+  stop_request_.reset();
+  estop_request_.reset();
+  status_request_.reset();
+  parameter_request_.reset();
+  sent_parameters_.reset();
+  telemetry_.clear();
+  robot_.forget();
+  // Take it back: greeted again from address 0x00 (a restarted robot owns nobody). Its answer, this
+  // Hello itself when it names us, completes the handshake.
+  begin_handshake(now_ms);
+}
+
 void StationLink::on_status(const Status& s) {
+  status_request_.reset();
   robot_.on_status(s);
   set_robot_state(s.state, StateSource::kStatus);
   maybe_report_recovery(false);  // "reconnected; robot state ..." before anyone acts on the Status
@@ -560,6 +581,7 @@ void StationLink::tick(std::uint64_t now_ms) {
   });
   service(stop_request_, [&](int) { report(events::RequestUnconfirmed{MessageType::kStop}); });
   service(estop_request_, [&](int) { report(events::RequestUnconfirmed{MessageType::kEmergencyStop}); });
+  service(status_request_, [&](int) { report(events::RequestUnconfirmed{MessageType::kGetStatus}); });
 
   if (upload_.active()) {
     upload_.tick(now_ms);

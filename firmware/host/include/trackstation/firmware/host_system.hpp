@@ -15,6 +15,7 @@
 
 #include "trackstation/core/kinematics.hpp"
 #include "trackstation/core/robot_profile.hpp"
+#include "trackstation/firmware/hal/random.hpp"
 #include "trackstation/firmware/robot_app.hpp"
 #include "trackstation/link/messages.hpp"
 
@@ -42,6 +43,9 @@ struct HostSystemConfig {
   std::uint16_t sample_time_ms = 100;  ///< the robot's default Ts (until SetParameters)
   /// Fault knob: the motor driver reports a fault from this simulated time on (never if unset).
   std::optional<std::uint32_t> motor_fault_at_ms;
+  /// The robot's random source (its boot id); nullptr: HostRandom (getrandom(2)). Must outlive the
+  /// system's construction.
+  hal::RandomSource* random = nullptr;
 };
 
 /// Counters of the simulated parts, for tests and the simulator's display.

@@ -24,6 +24,7 @@
 #include "trackstation/firmware/hal/encoders.hpp"
 #include "trackstation/firmware/hal/motor_driver.hpp"
 #include "trackstation/firmware/hal/radio.hpp"
+#include "trackstation/firmware/hal/random.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/upload.hpp"
@@ -44,6 +45,10 @@ inline constexpr float kRestSpeedMps = 0.001f;
 /// The owner's silence [ms] after which a robot that is not running is free again (docs/protocol.md
 /// "Ownership"); while running, the failsafe stops it first and frees it once at rest.
 inline constexpr std::uint32_t kOwnerReleaseMs = 3000;
+
+/// The boot id of a robot whose random source failed every draw at start (a hardware fault): its
+/// restarts are then seen only by its heartbeats to no session (docs/protocol.md "Ownership").
+inline constexpr std::uint32_t kFallbackBootId = 1;
 
 /// What the firmware knows about its robot (from the robot profile, built in).
 struct RobotConfig {
@@ -71,7 +76,10 @@ struct RobotCounters {
 
 class RobotApp {
  public:
-  RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDriver& motors, hal::Encoders& encoders);
+  /// The boot id (in every Hello it sends) is drawn here, once, from `random` (non-zero; redrawn on 0;
+  /// kFallbackBootId if the source fails every draw).
+  RobotApp(const RobotConfig& config, hal::Radio& radio, hal::MotorDriver& motors, hal::Encoders& encoders,
+           hal::RandomSource& random);
   RobotApp(const RobotApp&) = delete;
   RobotApp& operator=(const RobotApp&) = delete;
 
@@ -91,6 +99,8 @@ class RobotApp {
   float left_setpoint_radps() const { return setpoint_left_; }
   float right_setpoint_radps() const { return setpoint_right_; }
   std::uint8_t address() const { return link::address::robot(config_.robot_id); }
+  /// Drawn once at construction; in every Hello the robot sends.
+  std::uint32_t boot_id() const { return boot_id_; }
   /// The owning station's session address; nullopt while unowned.
   std::optional<std::uint8_t> owner_address() const {
     if (owner_id_ == 0) return std::nullopt;
@@ -132,6 +142,7 @@ class RobotApp {
   hal::MotorDriver& motors_;
   hal::Encoders& encoders_;
   float wheel_radius_m_, wheel_base_m_;  // r and L of config_.geometry in the control path's precision
+  std::uint32_t boot_id_;
 
   link::UploadReceiver upload_;
   link::HeartbeatMonitor heartbeat_;

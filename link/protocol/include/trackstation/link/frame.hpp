@@ -59,6 +59,7 @@ enum class MessageType : std::uint8_t {
   kStop = 0x21,
   kEmergencyStop = 0x22,
   kStatus = 0x30,
+  kGetStatus = 0x31,
   kTelemetryPose = 0x40,
   kTelemetryControl = 0x41,
   kLinkStats = 0x50,

@@ -19,7 +19,7 @@ namespace ts::link {
 /// and the session address it assigned, or 0 when another station owns the robot.
 struct Hello {
   static constexpr MessageType kType = MessageType::kHello;
-  static constexpr std::size_t kPayloadSize = 14;
+  static constexpr std::size_t kPayloadSize = 18;
   std::uint8_t protocol_version = kProtocolVersion;  ///< +0 u8, the sender's protocol version
   std::uint8_t firmware_major = 0;                   ///< +1 u8
   std::uint8_t firmware_minor = 0;                   ///< +2 u8
@@ -32,6 +32,9 @@ struct Hello {
   /// +13 u8, robot's answer only: the source address assigned to station_id (address::kSessionFirst..
   /// kSessionLast), or 0: refused, another station owns the robot. 0 otherwise.
   std::uint8_t session_address = 0;
+  /// +14 u32: the robot's boot id, drawn once at its start from its random source, non-zero, in every
+  /// Hello it sends; a new one means the robot restarted. 0 from station and bridge.
+  std::uint32_t boot_id = 0;
   std::optional<std::size_t> encode(std::span<std::uint8_t> out) const;
   static std::optional<Hello> decode(std::span<const std::uint8_t> in);
   friend bool operator==(const Hello&, const Hello&) = default;
@@ -108,8 +111,8 @@ struct Parameters {
   friend bool operator==(const Parameters&, const Parameters&) = default;
 };
 
-/// Messages without payload: GetParameters, Stop, EmergencyStop. (Start is StartRun in upload.hpp: it
-/// carries the trajectory hash and the initial pose.)
+/// Messages without payload: GetParameters, Stop, EmergencyStop, GetStatus. (Start is StartRun in upload.hpp:
+/// it carries the trajectory hash and the initial pose.)
 template <MessageType T>
 struct EmptyMessage {
   static constexpr MessageType kType = T;
@@ -124,6 +127,8 @@ struct EmptyMessage {
 using GetParameters = EmptyMessage<MessageType::kGetParameters>;
 using Stop = EmptyMessage<MessageType::kStop>;
 using EmergencyStop = EmptyMessage<MessageType::kEmergencyStop>;
+/// Station -> robot: the robot answers (its owner) with its Status.
+using GetStatus = EmptyMessage<MessageType::kGetStatus>;
 
 enum class RobotState : std::uint8_t {
   kIdle = 0,
@@ -266,6 +271,7 @@ static_assert(raw_frame_size<GetParameters>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<Stop>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<EmergencyStop>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<Status>() <= kRadioPayloadSize);
+static_assert(raw_frame_size<GetStatus>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<TelemetryPose>() <= kRadioPayloadSize);
 static_assert(raw_frame_size<TelemetryControl>() <= kRadioPayloadSize);
 

@@ -11,7 +11,8 @@
 // uploads until then) is waited for, up to rest_timeout_ms (a Start right after an emergency stop).
 //
 // Failures end the procedure with done(false, reason), reason one line: no handshake, parameters
-// not read back equal, upload failed or rejected, start refused, the robot aborted or faulted, the
+// not read back equal, upload failed or rejected, start refused, the robot aborted or faulted or
+// restarted after the handshake ("robot restarted (boot id 0x... -> 0x...)": what was set up is gone), the
 // link lost and not back within reconnect_timeout_ms (transport time), no telemetry for
 // telemetry_silence_ms while running. Link loss that recovers is only reported (phase detail); the
 // run goes on if the robot is still running.

@@ -55,6 +55,8 @@ class Session : public QObject {
   void set_parameters(const ParameterValues& values);
   /// Sends GetParameters; parameters_read_back() (with sent = nullopt) follows.
   void request_parameters();
+  /// Sends GetStatus; status_received() follows.
+  void request_status();
   /// Starts an upload (replaces one in progress); upload_finished() follows. false if `samples`
   /// is empty, too long or sample_time_ms is 0.
   bool upload(std::vector<TrajectorySampleWire> samples, std::uint16_t sample_time_ms);
@@ -99,6 +101,9 @@ class Session : public QObject {
   /// After a transport reopen: the robot answered Hello and its state is known (or the wait ran
   /// out): "reconnected; robot state running".
   void reconnected(const QString& description);
+  /// The robot restarted (another boot id in its Hello): reason "robot restarted (boot id 0x... ->
+  /// 0x...)"; run_aborted: a run was starting, running or coming to rest. The session greets it again.
+  void robot_restarted(const QString& reason, bool run_aborted);
   /// Human-readable events for logs ("link lost: ...", "link restored", "robot said Hello again").
   void event(const QString& text);
 

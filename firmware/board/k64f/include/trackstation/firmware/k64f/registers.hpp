@@ -44,6 +44,7 @@ constexpr std::uint32_t kScgc5PortC = 1u << 11;
 constexpr std::uint32_t kScgc5PortD = 1u << 12;
 constexpr std::uint32_t kScgc5PortE = 1u << 13;
 // SCGC6
+constexpr std::uint32_t kScgc6Rnga = 1u << 9;  // the RNGA's clock gate
 constexpr std::uint32_t kScgc6Spi0 = 1u << 12;
 constexpr std::uint32_t kScgc6Spi1 = 1u << 13;
 constexpr std::uint32_t kScgc6Pit = 1u << 23;
@@ -464,6 +465,34 @@ constexpr std::uintptr_t kDwtCtrl = 0xE000'1000;    // DWT_CTRL: CYCCNTENA [0]
 constexpr std::uintptr_t kDwtCyccnt = 0xE000'1004;  // DWT_CYCCNT
 }  // namespace scs
 
+// --- Chapter "Random Number Generator Accelerator (RNGA)". Base 0x4002_9000 (peripheral bridge 0
+// slot 41), 32-bit registers; its clock gate is SIM_SCGC6 RNGA [9] (chapter "System Integration Module
+// (SIM)"). Operation (the chapter's "Functional description" and "Initialization/application
+// information"): set CR[GO] and the RNGA fills its one-word output register OR, which SR[OREG_LVL]
+// counts (0 or 1); reading OR empty is an underflow (SR[ORU], SR[ERRI]). With CR[HA] (high assurance)
+// a security violation (SR[SECV]) stops it until reset. CR[INTM] masks its interrupt (polled here).
+namespace rng {
+constexpr std::uintptr_t kBase = 0x4002'9000;
+constexpr std::uintptr_t kCr = 0x0;  // Control Register
+constexpr std::uintptr_t kSr = 0x4;  // Status Register
+constexpr std::uintptr_t kEr = 0x8;  // Entropy Register (write only)
+constexpr std::uintptr_t kOr = 0xC;  // Output Register
+// CR
+constexpr std::uint32_t kCrGo = 1u << 0;
+constexpr std::uint32_t kCrHa = 1u << 1;    // high assurance: security violations stop the RNGA
+constexpr std::uint32_t kCrIntm = 1u << 2;  // interrupt mask
+constexpr std::uint32_t kCrClri = 1u << 3;  // clear interrupt (write 1)
+constexpr std::uint32_t kCrSlp = 1u << 4;   // sleep
+// SR
+constexpr std::uint32_t kSrSecv = 1u << 0;  // security violation (HA only)
+constexpr std::uint32_t kSrLrs = 1u << 1;   // last read status: the last OR read was an underflow
+constexpr std::uint32_t kSrOru = 1u << 2;   // output register underflow since the last SR read
+constexpr std::uint32_t kSrErri = 1u << 3;  // error interrupt (an underflow)
+constexpr std::uint32_t kSrSlp = 1u << 4;
+constexpr std::uint32_t kSrOregLvlMask = 0xFFu << 8;  // words in OR: 0 or 1
+constexpr unsigned kSrOregLvlShift = 8;
+}  // namespace rng
+
 // Interrupt numbers: chapter "Chip Configuration", interrupt channel assignments (vector = IRQ + 16).
 namespace irq {
 constexpr unsigned kUart0RxTx = 31;
@@ -489,6 +518,7 @@ static_assert(ftm::kFtm2 + ftm::kQdctrl == 0x4003'A080 && ftm::kFtm0 + ftm::cnv(
 static_assert(port::pcr(port::kPortC, 18) == 0x4004'B048 && port::isfr(port::kPortC) == 0x4004'B0A0);
 static_assert(gpio::kGpioB + gpio::kPddr == 0x400F'F054);
 static_assert(dma::kSimScgc7 == 0x4004'8040);
+static_assert(rng::kBase + rng::kSr == 0x4002'9004 && rng::kBase + rng::kOr == 0x4002'900C);
 static_assert(spi::kSpi1 + spi_dma::kRser == 0x4002'D030 && spi::kSpi1 + spi::kPopr == 0x4002'D038);
 static_assert(dmamux::chcfg(0) == 0x4002'1000 && dmamux::chcfg(15) == 0x4002'100F);
 static_assert(dma::kSerq == 0x4000'801B && dma::kCdne == 0x4000'801C && dma::kCint == 0x4000'801F);

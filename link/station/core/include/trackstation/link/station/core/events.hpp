@@ -34,11 +34,15 @@ struct BridgeHello {
 struct VersionMismatch {
   std::string text;
 };
-/// The robot restarted: a Hello nobody asked for, or a Heartbeat whose uptime went back.
+/// The robot restarted: its Hello carries another boot id than its last. What the station held of it
+/// (the session address, the upload, the requests) is forgotten and it is greeted again.
 struct RobotRestarted {
   std::uint8_t robot_id = 0;
-  bool by_uptime = false;                                   ///< false: by its Hello
-  std::uint32_t uptime_before_ms = 0, uptime_after_ms = 0;  ///< by_uptime only
+  std::uint32_t old_boot_id = 0, new_boot_id = 0;
+  /// A run was starting or running (or coming to rest): it ended with the restart, aborted.
+  bool run_aborted = false;
+  /// "robot restarted (boot id 0x1a2b3c4d -> 0x5e6f7a8b)": the reason a run in progress ends with.
+  std::string reason() const;
 };
 /// sent: what set_parameters() sent (nullopt for request_parameters()). equal: read == *sent.
 struct ParametersReadBack {
@@ -62,7 +66,7 @@ struct RunStarted {};
 struct StartFailed {
   std::string reason;
 };
-/// A Stop or EmergencyStop the robot did not confirm within request_timeout_ms.
+/// A Stop, EmergencyStop or GetStatus the robot did not answer within request_timeout_ms.
 struct RequestUnconfirmed {
   MessageType request;
 };

@@ -5,14 +5,15 @@
 //   report_timeout(now): true once, handshake_timeout_ms after begin() without the robot's Hello
 //   (not while waiting after a transport error or reopen: the device may be slow to come back).
 //
-// A robot Hello after the handshake is a late answer to one of our Hellos (a retry crossed the first
-// answer, or the robot's boot Hello completed the handshake) while any is outstanding and the last
-// was sent less than handshake_timeout_ms ago; otherwise the robot said Hello by itself: it
-// restarted. A restart whose boot Hello passed for an answer is told by the robot's next Heartbeat,
-// whose uptime went back (on_robot_uptime).
+// Restarts: every robot Hello carries the robot's boot id, drawn at its start (docs/protocol.md
+// "Hello"). One that differs from the boot id last seen from the robot means it restarted
+// (on_robot_boot_id), at its first Hello after the restart, however soon: its boot Hello, or its answer
+// to our Hello when the boot Hello was lost. The same boot id is the same robot run, whatever the
+// timing (a late answer, a boot Hello that crossed our first Hello).
 
 #include <cstdint>
 #include <optional>
+#include <utility>
 
 namespace ts::link::station {
 
@@ -29,12 +30,8 @@ class Handshake {
   /// True once per begin(): the robot did not answer within the timeout.
   bool report_timeout(std::uint64_t now_ms);
 
-  enum class RobotHello : std::uint8_t {
-    kCompletes,  ///< the handshake is done
-    kAnswer,     ///< a late answer to one of our Hellos: the same robot, nothing to do
-    kRestart,    ///< a Hello nobody asked for: the robot restarted
-  };
-  RobotHello on_robot_hello(std::uint64_t now_ms);
+  /// The robot's answer to our Hello: true when it completes the handshake (false: it was done).
+  bool on_robot_answer() { return !std::exchange(done_, true); }
 
   /// The transport failed: no handshake until it is back (and begin() again).
   void transport_lost() {
@@ -49,20 +46,24 @@ class Handshake {
     return a;
   }
 
-  /// Forgets the robot's uptime (at the start, and after a restart told by its Hello).
-  void forget_uptime() { robot_uptime_ms_.reset(); }
-  /// The uptime in a robot Heartbeat: the previous one when it went back (a restart; not the
-  /// 49.7-day wrap), else nullopt.
-  std::optional<std::uint32_t> on_robot_uptime(std::uint32_t uptime_ms);
+  /// The boot id of a robot Hello: the previous boot id when it differs from it (the robot restarted),
+  /// else nullopt. The first one seen, and 0 (no boot id), tell nothing.
+  std::optional<std::uint32_t> on_robot_boot_id(std::uint32_t boot_id) {
+    if (boot_id == 0) return std::nullopt;
+    const auto before = std::exchange(robot_boot_id_, boot_id);
+    if (before && *before != boot_id) return before;
+    return std::nullopt;
+  }
+  /// The boot id last seen from the robot (nullopt before its first Hello).
+  std::optional<std::uint32_t> robot_boot_id() const { return robot_boot_id_; }
 
  private:
   std::uint32_t hello_retry_ms_, timeout_ms_;
   bool done_ = false;
   bool after_reopen_ = false;
   bool timeout_reported_ = false;
-  std::uint32_t hellos_unanswered_ = 0;  // Hellos sent since begin() whose answers may still come
   std::uint64_t started_ms_ = 0, last_hello_ms_ = 0;
-  std::optional<std::uint32_t> robot_uptime_ms_;
+  std::optional<std::uint32_t> robot_boot_id_;
 };
 
 }  // namespace ts::link::station

@@ -29,8 +29,10 @@ class RobotView {
     source_ = source;
     return changed;
   }
-  /// Nothing heard since a reconnect or restart: the state is only "last known".
+  /// Nothing heard since a reconnect: the state is only "last known".
   void forget_source() { source_ = StateSource::kNone; }
+  /// The robot restarted: nothing known of it any more (its next Status tells).
+  void forget() { *this = RobotView{}; }
   void on_status(const Status& status) { status_ = status; }
   /// Telemetry flags of the sample at t_ms, received at now_ms (transport time).
   void on_telemetry(std::uint32_t t_ms, std::uint8_t flags, std::uint64_t now_ms);

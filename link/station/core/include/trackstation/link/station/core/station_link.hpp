@@ -8,11 +8,12 @@
 //   (poll_transmit) tick(now)        ---> Handshake (Hello retries, timeout), HeartbeatSchedule,
 //   RetriedRequests,
 //                         StationUpload, link-lost detection, LinkStatistics' rate window
-//   commands(now)    ---> frames: SetParameters, GetParameters, upload, StartRun, Stop, EmergencyStop
+//   commands(now)    ---> frames: SetParameters, GetParameters, GetStatus, upload, StartRun, Stop,
+//                         EmergencyStop
 //
-// The parts, each a small class: Handshake (with restart detection), HeartbeatSchedule,
-// RetriedRequest, StationUpload, TelemetryPairing, RobotView (state, coming to rest), LinkStatistics.
-// Behaviour in docs/station.md.
+// The parts, each a small class: Handshake (with restart detection by the robot's boot id),
+// HeartbeatSchedule, RetriedRequest, StationUpload, TelemetryPairing, RobotView (state, coming to rest),
+// LinkStatistics. Behaviour in docs/station.md.
 //
 // Events go to the sink given at construction, synchronously and in order, while the call that
 // caused them runs, so a sink that answers with a command (the run procedure sets the parameters on
@@ -75,6 +76,10 @@ class StationLink {
   void set_parameters(const ParameterValues& values, std::uint64_t now_ms);
   /// GetParameters; ParametersReadBack (equal, nothing to compare) follows.
   void request_parameters(std::uint64_t now_ms);
+  /// GetStatus, repeated until a Status arrives (StatusReceived and, when the state changed,
+  /// RobotStateChanged follow; RequestUnconfirmed after request_timeout_ms). The link asks by itself
+  /// when frames come again after a link loss without a Hello (the Status sent meanwhile was lost).
+  void request_status(std::uint64_t now_ms);
   /// Starts an upload (replaces one in progress); UploadFinished follows. false if `samples` is
   /// empty, too long or sample_time_ms is 0.
   bool upload(std::vector<TrajectorySampleWire> samples, std::uint16_t sample_time_ms, std::uint64_t now_ms);
@@ -98,6 +103,8 @@ class StationLink {
   bool robot_stopping(std::uint64_t now_ms) const { return robot_.stopping(now_ms); }
   const StationLinkConfig& config() const { return config_; }
   const UploadSender* uploader() const { return upload_.sender(); }
+  /// The robot's boot id from its last Hello (nullopt before the first).
+  std::optional<std::uint32_t> robot_boot_id() const { return handshake_.robot_boot_id(); }
   /// The source address of every frame sent: the session address the robot assigned in its answer to
   /// our Hello, address::kStation before that.
   std::uint8_t source_address() const { return source_address_; }
@@ -121,7 +128,9 @@ class StationLink {
                          std::uint64_t now_ms);
   void set_link_state(LinkState state, std::string reason);
   void set_robot_state(RobotState state, StateSource source);
-  void link_back(std::uint64_t now_ms, const char* how);
+  void link_back(std::uint64_t now_ms, const char* how, bool ask_status);
+  void on_robot_restart(const FrameView& frame, const Hello& h, std::uint32_t old_boot_id,
+                        std::uint64_t now_ms);
   void maybe_report_recovery(bool timed_out);
   void pump_upload(std::uint64_t now_ms);
   std::string version_mismatch() const;
@@ -156,7 +165,8 @@ class StationLink {
   const char* recovered_how_ = "";  // "reconnected" or "link restored"
 
   std::optional<ParameterValues> sent_parameters_;
-  std::optional<RetriedRequest> parameter_request_, start_request_, stop_request_, estop_request_;
+  std::optional<RetriedRequest> parameter_request_, start_request_, stop_request_, estop_request_,
+      status_request_;
 };
 
 }  // namespace ts::link::station

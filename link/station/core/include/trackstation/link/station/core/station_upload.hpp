@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "trackstation/link/station/core/events.hpp"
@@ -38,6 +39,9 @@ class StationUpload {
   bool failed() const;
   /// Ends the upload: ok only with the robot's UploadResult ok and its hash equal to the station's.
   events::UploadFinished finish();
+  /// The robot no longer holds what was sent (it restarted): forgets the upload, verified or not; an
+  /// upload in progress ends, failed with `reason` (returned to report).
+  std::optional<events::UploadFinished> forget(const std::string& reason);
 
  private:
   UploadConfig config_;
