@@ -3,7 +3,8 @@
 //
 // One thread: a loop that moves the simulator's clock to (wall time since start) x speed in 1 ms
 // steps, copies station bytes into the bridge's UART and the bridge's output back to the pty, and
-// sleeps in poll() for at most 1 ms of wall time.
+// sleeps in poll() for at most 1 ms of wall time. With --second-link a second bridge (a second
+// station's) on the same radio channel has a pty of its own, copied the same way.
 //
 // The robot's failsafe timeout is wall time (--failsafe-ms, default 500), handed to the firmware as
 // that many ms x speed of simulated time: the station heartbeats on its wall clock, so at any
@@ -50,6 +51,7 @@ struct Options {
   double speed = 1.0;
   double failsafe_wall_ms = 500;  ///< the robot's heartbeat timeout [ms of wall time]
   std::optional<std::string> link;
+  std::optional<std::string> second_link;  ///< a second bridge on the radio channel, its pty here
   std::optional<double> quit_after_s;
   std::optional<double> unplug_at_s;
   std::optional<double> unplug_in_run_s;  ///< after the robot's run started, not after our start
@@ -108,6 +110,11 @@ Options parse(const QStringList& arguments) {
   p.addVersionOption();
   p.addOptions({
       {"link", "Make a symlink PATH to the pty's slave (removed on exit).", "PATH"},
+      {"second-link",
+       "A second bridge on the robot's radio channel, as a second station's USB bridge: its own pty, "
+       "symlinked at PATH (removed on exit). Both stations' frames reach the robot; the robot's frames "
+       "reach both bridges. --unplug-* act on the first pty only.",
+       "PATH"},
       {"speed", "Run N times faster than real time on the simulator's clock (default 1).", "N"},
       {"profile", "Robot profile JSON (default: the paper's robot).", "FILE"},
       {"seed", "Seed of the plant noise and the radio faults (default 1).", "N"},
@@ -152,6 +159,14 @@ Options parse(const QStringList& arguments) {
     }
   }
   if (p.isSet("link")) o.link = p.value("link").toStdString();
+  if (p.isSet("second-link")) {
+    o.second_link = p.value("second-link").toStdString();
+    if (o.second_link->empty()) throw BadOption{"--second-link: expected a path, got ''"};
+    if (o.link && std::filesystem::absolute(*o.link).lexically_normal() ==
+                      std::filesystem::absolute(*o.second_link).lexically_normal())
+      throw BadOption{"--second-link: " + *o.second_link + " is the --link path too; give it another"};
+    o.system.bridges = 2;
+  }
   if (p.isSet("speed")) {
     o.speed = number("speed", p.value("speed"));
     if (!(o.speed > 0)) throw BadOption{"--speed: expected a number > 0, got " + quote(p.value("speed"))};
@@ -199,24 +214,29 @@ Options parse(const QStringList& arguments) {
   return o;
 }
 
-/// The --link symlink: replaces an existing symlink, refuses to replace anything else.
-bool make_link(const std::string& link, const std::string& target, std::string& error) {
+/// The --link (or --second-link, `option`) symlink: replaces an existing symlink (a simulator's left
+/// behind), refuses to replace anything else.
+bool make_link(const char* option, const std::string& link, const std::string& target, std::string& error) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(link, ec);
   if (fs::exists(st) || fs::is_symlink(st)) {
     if (!fs::is_symlink(st)) {
-      error = "--link: " + link + " exists and is not a symlink";
+      error = std::string(option) + ": " + link + " exists and is not a symlink (not replaced)";
       return false;
     }
     fs::remove(link, ec);
   }
   fs::create_symlink(target, link, ec);
   if (ec) {
-    error = "--link: " + link + ": " + ec.message();
+    error = std::string(option) + ": cannot make the symlink " + link + ": " + ec.message();
     return false;
   }
   return true;
+}
+
+bool is_option_error(const std::string& error) {
+  return error.rfind("--link", 0) == 0 || error.rfind("--second-link", 0) == 0;
 }
 
 void remove_link(const std::optional<std::string>& link) {
@@ -226,13 +246,40 @@ void remove_link(const std::optional<std::string>& link) {
     std::filesystem::remove(*link, ec);
 }
 
-std::optional<Pty> plug(const Options& o, std::string& error) {
+/// A new pty, symlinked at `link` when given (`option` names it in errors), its path on stdout after
+/// `label` ("pty: /dev/pts/3").
+std::optional<Pty> plug(const char* option, const std::optional<std::string>& link, const char* label,
+                        std::string& error) {
   std::optional<Pty> pty = Pty::open(error);
   if (!pty) return std::nullopt;
-  if (o.link && !make_link(*o.link, pty->slave_path(), error)) return std::nullopt;
-  std::printf("pty: %s\n", pty->slave_path().c_str());
+  if (link && !make_link(option, *link, pty->slave_path(), error)) return std::nullopt;
+  std::printf("%s: %s\n", label, pty->slave_path().c_str());
   std::fflush(stdout);
   return pty;
+}
+
+std::optional<Pty> plug(const Options& o, std::string& error) {
+  return plug("--link", o.link, "pty", error);
+}
+
+/// Station bytes from `pty` into bridge `bridge`'s UART.
+void pump_in(Pty& pty, ts::firmware::host::HostSystem& system, std::size_t bridge,
+             std::span<std::uint8_t> buffer) {
+  for (;;) {
+    const std::size_t n = pty.read(buffer);
+    if (n == 0) break;
+    system.serial_write(bridge, buffer.first(n));
+  }
+}
+
+/// Bridge `bridge`'s output to `pty` (dropped when there is none or no station has it open).
+void pump_out(Pty* pty, ts::firmware::host::HostSystem& system, std::size_t bridge,
+              std::span<std::uint8_t> buffer) {
+  for (;;) {
+    const std::size_t n = system.serial_read(bridge, buffer);
+    if (n == 0) break;
+    if (pty) pty->write(buffer.first(n));
+  }
 }
 
 std::uint32_t to_ms(double s) {
@@ -242,9 +289,14 @@ std::uint32_t to_ms(double s) {
 int run(const Options& o) {
   std::string error;
   std::optional<Pty> pty = plug(o, error);
-  if (!pty) {
+  std::optional<Pty> second;
+  if (pty && o.second_link) {
+    second = plug("--second-link", o.second_link, "second pty", error);
+    if (!second) remove_link(o.link);
+  }
+  if (!pty || (o.second_link && !second)) {
     std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
-    return error.rfind("--link", 0) == 0 ? 2 : 1;  // a bad --link is a bad option
+    return is_option_error(error) ? 2 : 1;  // a bad --link is a bad option
   }
   ts::firmware::host::HostSystem system(o.system);
   constexpr std::uint64_t kNever = UINT64_MAX;
@@ -272,13 +324,8 @@ int run(const Options& o) {
       target = now_sim + max_lag_ms;
     }
     const auto target_ms = static_cast<std::uint64_t>(target);
-    if (pty) {
-      for (;;) {
-        const std::size_t n = pty->read(buffer);
-        if (n == 0) break;
-        system.serial_write(std::span<const std::uint8_t>(buffer).first(n));
-      }
-    }
+    if (pty) pump_in(*pty, system, 0, buffer);
+    if (second) pump_in(*second, system, 1, buffer);
     bool stop = false;
     while (system.now_ms() < target_ms && !stop) {
       system.advance_ms(1);
@@ -298,28 +345,30 @@ int run(const Options& o) {
         pty = plug(o, error);
         if (!pty) {
           std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
+          remove_link(o.second_link);
           return 1;
         }
       }
       if (now >= quit_ms) stop = true;
-      // The bridge's output; dropped while unplugged or while no station has the port open.
-      for (;;) {
-        const std::size_t n = system.serial_read(buffer);
-        if (n == 0) break;
-        if (pty) pty->write(std::span<const std::uint8_t>(buffer).first(n));
-      }
+      // The bridges' output; dropped while unplugged or while no station has the port open.
+      pump_out(pty ? &*pty : nullptr, system, 0, buffer);
+      if (second) pump_out(&*second, system, 1, buffer);
     }
     if (stop) break;
     // Sleep until the station writes or the next millisecond of wall time (a hung-up master reports
     // POLLHUP at once, so it is not polled then).
-    if (pty && pty->connected()) {
-      pollfd p{pty->fd(), POLLIN, 0};
-      ::poll(&p, 1, 1);
+    std::array<pollfd, 2> fds{};
+    nfds_t n = 0;
+    if (pty && pty->connected()) fds[n++] = {pty->fd(), POLLIN, 0};
+    if (second && second->connected()) fds[n++] = {second->fd(), POLLIN, 0};
+    if (n > 0) {
+      ::poll(fds.data(), n, 1);
     } else {
       ::usleep(1000);
     }
   }
   remove_link(o.link);
+  remove_link(o.second_link);
   return status;
 }
 

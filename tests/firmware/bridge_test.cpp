@@ -61,5 +61,42 @@ TEST(BridgeApp, ReportsRadioRetriesAndLosses) {
   EXPECT_EQ(alone.link_stats.back().msg.frames_robot_to_station, 0u);
 }
 
+// Two stations' bridges on one radio channel (trackstation-robot-sim --second-link): the second
+// station's Hello reaches the robot through its own bridge and is refused; the robot's frames reach
+// both bridges, and each relays them to its station.
+TEST(BridgeApp, TwoBridgesShareTheRobotsRadioChannel) {
+  host::HostSystemConfig c;
+  c.bridges = 2;
+  host::HostSystem system(c);
+  ASSERT_EQ(system.bridge_count(), 2u);
+  Station a(system);  // bridge 0: takes the robot
+  ASSERT_NE(a.source(), link::address::kStation);
+  Station b(system, link::address::robot(0), 0x5EED0002u, false, 1);
+  EXPECT_FALSE(b.greet());
+  EXPECT_TRUE(b.refused());
+  EXPECT_GE(system.robot().counters().hellos_refused, 1u);
+
+  a.on_step = [&] { b.receive(); };
+  b.hellos.clear();
+  b.statuses.clear();
+  a.statuses.clear();
+  a.run_ms(1500);
+  // The robot's heartbeats (to A's session address) reach both stations; each bridge says its own
+  // LinkStats to its own station.
+  EXPECT_GE(a.robot_heartbeats.size(), 5u);
+  ASSERT_GE(b.robot_heartbeats.size(), 5u);
+  for (const auto& h : b.robot_heartbeats) EXPECT_EQ(h.source, link::address::robot(0));
+  ASSERT_FALSE(b.link_stats.empty());
+  EXPECT_GE(b.link_stats.back().msg.frames_robot_to_station, 5u);
+  // What each station sent went through its own bridge only: B said Hello (and heartbeated) while it
+  // greeted, A heartbeats all along.
+  ASSERT_FALSE(a.link_stats.empty());
+  EXPECT_GE(b.link_stats.back().msg.frames_station_to_robot, 1u);
+  EXPECT_LT(b.link_stats.back().msg.frames_station_to_robot, 5u);
+  EXPECT_GE(a.link_stats.back().msg.frames_station_to_robot, 10u);
+  EXPECT_EQ(system.robot().owner_address(), a.source());
+  EXPECT_THROW(system.serial_write(2, std::span<const std::uint8_t>()), std::out_of_range);
+}
+
 }  // namespace
 }  // namespace ts::firmware

@@ -1,4 +1,4 @@
-// trackstation-robot-sim as a process: its pty, --link, reopen, unplug/replug, bad options.
+// trackstation-robot-sim as a process: its pty, --link, --second-link, reopen, unplug/replug, bad options.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "trackstation/core/angles.hpp"
 #include "trackstation/core/controller.hpp"
 #include "trackstation/core/plant.hpp"
@@ -34,74 +35,15 @@
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using ts::test_child::Clock;
 
-struct Child {
-  pid_t pid = -1;
-  int out = -1;  // its stdout
-  int err = -1;  // its stderr
-};
+using ts::test_child::Child;
+using ts::test_child::open_port;
+using ts::test_child::read_line;
+using ts::test_child::wait_exit;
 
 Child spawn(const std::vector<std::string>& args) {
-  int out[2], err[2];
-  EXPECT_EQ(::pipe(out), 0);
-  EXPECT_EQ(::pipe(err), 0);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::dup2(out[1], 1);
-    ::dup2(err[1], 2);
-    ::close(out[0]);
-    ::close(err[0]);
-    std::vector<char*> argv;
-    std::string exe = TS_ROBOT_SIM;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  ::close(err[1]);
-  return {pid, out[0], err[0]};
-}
-
-/// One line from fd within timeout_ms.
-std::optional<std::string> read_line(int fd, int timeout_ms) {
-  std::string line;
-  const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
-  while (Clock::now() < end) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
-    char c;
-    if (::read(fd, &c, 1) != 1) return std::nullopt;
-    if (c == '\n') return line;
-    line += c;
-  }
-  return std::nullopt;
-}
-
-int wait_exit(pid_t pid, int timeout_ms) {
-  const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
-  while (Clock::now() < end) {
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
-  return -2;
-}
-
-int open_port(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-  if (fd >= 0) {
-    termios tio{};
-    ::tcgetattr(fd, &tio);
-    ::cfmakeraw(&tio);
-    ::tcsetattr(fd, TCSANOW, &tio);
-  }
-  return fd;
+  return ts::test_child::spawn(TS_ROBOT_SIM, args);
 }
 
 /// Sends a Hello (with `station_id`: asking for the robot) to `to` and waits for a Hello from it (for
@@ -146,6 +88,9 @@ TEST(RobotSim, BadOptionIsOneLineOnStderrAndExit2) {
                                              {"--bogus"},
                                              {"--profile", "/nonexistent.json"},
                                              {"--link", "/nonexistent-dir/port"},
+                                             {"--second-link", "/nonexistent-dir/port"},
+                                             {"--second-link", ""},
+                                             {"--link", "/tmp/same-port", "--second-link", "/tmp/same-port"},
                                              {"--unplug-at", "5", "--unplug-in-run", "5"},
                                              {"--replug-after", "1"}}) {
     Child c = spawn(args);
@@ -159,6 +104,64 @@ TEST(RobotSim, BadOptionIsOneLineOnStderrAndExit2) {
     ::close(c.out);
     ::close(c.err);
   }
+}
+
+// --second-link at a path that is not a symlink is not replaced, and the first link is not left
+// behind; the message names the option and the path.
+TEST(RobotSim, SecondLinkOverAFileIsRefusedAndLeavesNoFirstLink) {
+  const std::string first = temp_link("e1"), second = temp_link("e2");
+  {
+    std::FILE* f = std::fopen(second.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fclose(f);
+  }
+  Child c = spawn({"--link", first, "--second-link", second});
+  EXPECT_EQ(wait_exit(c.pid, 5000), 2);
+  std::array<char, 1024> text{};
+  const ssize_t n = ::read(c.err, text.data(), text.size());
+  ASSERT_GT(n, 0);
+  const std::string s(text.data(), static_cast<std::size_t>(n));
+  EXPECT_EQ(s, "trackstation-robot-sim: --second-link: " + second +
+                   " exists and is not a symlink (not replaced)\n");
+  EXPECT_TRUE(fs::is_regular_file(second));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(first)));
+  fs::remove(second);
+  ::close(c.out);
+  ::close(c.err);
+}
+
+// Two bridges on one radio channel: each pty has its bridge (it answers Hello), both reach the
+// robot, and the robot's answers reach both: a Hello taking the robot on the first link is answered
+// there with a session address; another station's Hello on the second is refused there. Both symlinks
+// go on exit.
+TEST(RobotSim, SecondLinkIsASecondBridgeOnTheSameRadioChannel) {
+  const std::string first = temp_link("f1"), second = temp_link("f2");
+  Child c = spawn({"--link", first, "--second-link", second, "--quit-after", "60"});
+  const auto line1 = read_line(c.out, 5000), line2 = read_line(c.out, 5000);
+  ASSERT_TRUE(line1.has_value() && line2.has_value());
+  ASSERT_EQ(line1->rfind("pty: /dev/pts/", 0), 0u) << *line1;
+  ASSERT_EQ(line2->rfind("second pty: /dev/pts/", 0), 0u) << *line2;
+  EXPECT_EQ(fs::read_symlink(first).string(), line1->substr(5));
+  EXPECT_EQ(fs::read_symlink(second).string(), line2->substr(12));
+  EXPECT_NE(line1->substr(5), line2->substr(12));
+  const int a = open_port(first), b = open_port(second);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  EXPECT_TRUE(hello_exchange(b, ts::link::address::kBridge, 0).has_value());
+  const auto taken = hello_exchange(a, ts::link::address::robot(0), 0, 0x5EED00A1u);
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_NE(taken->session_address, 0);
+  const auto refused = hello_exchange(b, ts::link::address::robot(0), 1, 0x5EED00B2u);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->session_address, 0);
+  ::close(a);
+  ::close(b);
+  ::kill(c.pid, SIGTERM);
+  EXPECT_EQ(wait_exit(c.pid, 5000), 0);
+  EXPECT_FALSE(fs::exists(fs::symlink_status(first)));
+  EXPECT_FALSE(fs::exists(fs::symlink_status(second)));
+  ::close(c.out);
+  ::close(c.err);
 }
 
 TEST(RobotSim, PtyAnswersSurvivesReopenAndQuitsRemovingTheLink) {

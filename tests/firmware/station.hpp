@@ -26,10 +26,11 @@ struct Timed {
 
 class Station {
  public:
-  /// greet: take the robot at once (greet()), as a station does before anything else.
+  /// greet: take the robot at once (greet()), as a station does before anything else. bridge: the
+  /// system's bridge this station is wired to (its USB serial line).
   explicit Station(host::HostSystem& system, std::uint8_t robot = link::address::robot(0),
-                   std::uint32_t station_id = 0x5EED0001u, bool greet_now = true)
-      : system_(system), robot_(robot), station_id_(station_id) {
+                   std::uint32_t station_id = 0x5EED0001u, bool greet_now = true, std::size_t bridge = 0)
+      : system_(system), robot_(robot), station_id_(station_id), bridge_(bridge) {
     if (greet_now) {
       if (greet()) run_until([&] { return !statuses.empty(); }, 100);
       statuses.clear();  // the Status that follows the answer: the tests look at what comes after
@@ -61,7 +62,7 @@ class Station {
     std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
     const auto n = link::encode_message(msg, source_, destination.value_or(robot_), sequence_++, wire);
     ASSERT_TRUE(n.has_value());
-    system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
+    system_.serial_write(bridge_, std::span<const std::uint8_t>(wire).first(*n));
   }
 
   /// A frame of `type` with an arbitrary payload (for malformed ones), from `source`.
@@ -71,7 +72,7 @@ class Station {
     const link::Header header{link::kProtocolVersion, type, source.value_or(source_), robot_, sequence_++};
     const auto n = link::encode_frame(header, payload, wire);
     ASSERT_TRUE(n.has_value());
-    system_.serial_write(std::span<const std::uint8_t>(wire).first(*n));
+    system_.serial_write(bridge_, std::span<const std::uint8_t>(wire).first(*n));
   }
 
   void step() {
@@ -82,9 +83,15 @@ class Station {
     }
     system_.advance_ms(1);
     if (on_step) on_step();
+    receive();
+  }
+
+  /// Reads what the bridge sent since the last call (step() does; a second station on another
+  /// bridge of the same system calls it from the first one's on_step).
+  void receive() {
     std::array<std::uint8_t, 256> buffer{};
     for (;;) {
-      const std::size_t n = system_.serial_read(buffer);
+      const std::size_t n = system_.serial_read(bridge_, buffer);
       if (n == 0) break;
       deframer_.feed(std::span<const std::uint8_t>(buffer).first(n),
                      [this](const link::FrameView& f) { on_frame(f); });
@@ -190,6 +197,7 @@ class Station {
   host::HostSystem& system_;
   std::uint8_t robot_;
   std::uint32_t station_id_;
+  std::size_t bridge_;
   std::uint8_t source_ = link::address::kStation;  // the session address once the robot assigned one
   bool refused_ = false;
   link::Deframer deframer_;

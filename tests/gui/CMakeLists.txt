@@ -6,7 +6,7 @@ add_executable(ts_gui_tests
   main.cpp
   gui_test.cpp
 )
-target_link_libraries(ts_gui_tests PRIVATE ts_gui ts::logs ts::test_support QCustomPlotQt6::QCustomPlotQt6 Qt6::Test GTest::gtest)
+target_link_libraries(ts_gui_tests PRIVATE ts_gui ts::fw_host ts::station_core ts::logs ts::test_support QCustomPlotQt6::QCustomPlotQt6 Qt6::Test GTest::gtest)
 target_compile_definitions(ts_gui_tests PRIVATE TS_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 ts_set_warnings(ts_gui_tests)
 gtest_discover_tests(ts_gui_tests DISCOVERY_TIMEOUT 60

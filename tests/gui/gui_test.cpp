@@ -2,8 +2,10 @@
 // simulated robot (the firmware in-process, as fast as possible), a real pseudo-terminal for the
 // serial device, and run logs in a temporary directory.
 
+#include <array>
 #include <cmath>
 #include <memory>
+#include <span>
 
 #include <gtest/gtest.h>
 #include <QApplication>
@@ -11,6 +13,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QLabel>
 #include <QLineEdit>
@@ -27,6 +30,8 @@
 #include <QTest>
 #include <QTreeWidget>
 
+#include "trackstation/firmware/host_system.hpp"
+#include "trackstation/link/station/core/station_link.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/logs/log_writer.hpp"
 #include "trackstation/logs/replay.hpp"
@@ -809,6 +814,89 @@ TEST_F(GuiTest, UserResizedDocksSurviveARestart) {
   EXPECT_EQ(again->orientation(), Qt::Vertical);
   EXPECT_EQ(again->height(), designer_h);
   EXPECT_NEAR(again->sizes().front(), 150, 2);
+}
+
+// The robot behind the window's serial device belongs to another station: the window's Hello is
+// refused and the robot panel's Link row says "owned by another station" (the full reason in its
+// tooltip and the events), until the other station goes quiet and the window takes the robot.
+//
+// The robot is the firmware on the host HAL in this process, with two bridges on its radio channel:
+// bridge 0 behind a pty the window opens as its serial device, bridge 1 the other station's, driven
+// here by the station core (StationLink) with another station id. The robot's clock follows the wall
+// clock.
+TEST_F(GuiTest, ARobotOwnedByAnotherStationShowsSoUntilItIsFree) {
+  make_window();
+  firmware::host::HostSystemConfig config;
+  config.bridges = 2;
+  firmware::host::HostSystem robot(config);
+  Pty pty;
+  ASSERT_TRUE(pty.ok());
+  link::station::StationLinkConfig other_config;
+  other_config.station_id = 0x07E40001u;
+  link::station::StationLink other(other_config, [](const link::station::LinkEvent&) {});
+  other.start(0, "the other station's bridge");
+  bool other_talks = true;
+  QElapsedTimer wall;
+  wall.start();
+  QTimer clock;
+  clock.setInterval(1);
+  std::array<std::uint8_t, 512> buffer{};
+  QObject::connect(&clock, &QTimer::timeout, [&] {
+    const QByteArray in = pty.read_available();
+    robot.serial_write(0, std::span(reinterpret_cast<const std::uint8_t*>(in.constData()),
+                                    static_cast<std::size_t>(in.size())));
+    while (robot.now_ms() < static_cast<std::uint64_t>(wall.elapsed())) {
+      robot.advance_ms(1);
+      for (std::size_t n; (n = robot.serial_read(0, buffer)) > 0;)
+        pty.write(QByteArray(reinterpret_cast<const char*>(buffer.data()), static_cast<qsizetype>(n)));
+      for (std::size_t n; (n = robot.serial_read(1, buffer)) > 0;)
+        if (other_talks) other.feed(std::span(buffer).first(n), robot.now_ms());
+      if (!other_talks) continue;
+      other.tick(robot.now_ms());
+      while (auto frame = other.poll_transmit()) robot.serial_write(1, *frame);
+    }
+  });
+  clock.start();
+  ASSERT_TRUE(wait_until([&] { return other.link_state() == link::station::LinkState::kUp; }, 10000));
+
+  ConnectionSpec spec;
+  spec.kind = ConnectionSpec::Kind::kSerial;
+  spec.port = pty.slave;
+  spec.baud = 115200;
+  window_->connection_panel().show_spec(spec);
+  ASSERT_TRUE(window_->connection_panel().connect_chosen())
+      << window_->connection_panel().message().toStdString();
+  EXPECT_TRUE(wait_until(
+      [&] { return window_->robot_panel().link_text() == QLatin1String("owned by another station"); }, 10000))
+      << window_->robot_panel().link_text().toStdString() << events();
+  const auto* session = window_->controller().session();
+  ASSERT_NE(session, nullptr);
+  EXPECT_TRUE(session->owned_by_another_station());
+  EXPECT_TRUE(session->ownership_refusal().startsWith(QLatin1String("robot 0 is owned by another station")))
+      << session->ownership_refusal().toStdString();
+  EXPECT_GE(robot.robot().counters().hellos_refused, 1u);
+  // After 3 s the handshake fails with the same reason (the Hellos go on).
+  EXPECT_TRUE(wait_until(
+      [&] {
+        for (int i = 0; i < window_->events_panel().count(); ++i)
+          if (window_->events_panel().text_at(i).contains(
+                  QLatin1String("no handshake: robot 0 is owned by another station")))
+            return true;
+        return false;
+      },
+      15000))
+      << events();
+  EXPECT_EQ(window_->robot_panel().link_text(), QLatin1String("owned by another station"));
+  EXPECT_EQ(other.link_state(), link::station::LinkState::kUp);  // the owner keeps its robot
+
+  other_talks = false;  // the other station goes quiet: 3 s later the robot is free and ours
+  EXPECT_TRUE(wait_until([&] { return session->link_state() == link::station::LinkState::kUp; }, 20000))
+      << events();
+  EXPECT_TRUE(wait_until([&] { return window_->robot_panel().link_text() == QLatin1String("up"); }, 5000))
+      << window_->robot_panel().link_text().toStdString();
+  EXPECT_FALSE(session->owned_by_another_station());
+  window_->controller().disconnect_from();
+  clock.stop();
 }
 
 }  // namespace

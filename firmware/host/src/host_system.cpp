@@ -1,8 +1,8 @@
 // The HAL's host backend and HostSystem: per simulated millisecond
 //
-//   1. the UART moves serial_baud / 10 bytes per second each way (8N1: 10 bits per byte);
+//   1. each bridge's UART moves serial_baud / 10 bytes per second each way (8N1: 10 bits per byte);
 //   2. the radio delivers the payloads whose latency has passed;
-//   3. the bridge ticks;
+//   3. the bridges tick, in order;
 //   4. core::RobotBody advances 1 ms with the wheel setpoints in force (the motors);
 //   5. the robot ticks: it handles frames and, when due, reads the encoders taken at the end of that
 //      step into its odometry and runs the control sample whose setpoints act from step 4 of the next
@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <deque>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -72,14 +73,37 @@ class HostRadio final : public hal::Radio {
  public:
   HostRadio(const RadioFaults& faults, std::mt19937_64& rng, const HostClock& clock)
       : faults_(&faults), rng_(&rng), clock_(&clock) {}
-  void connect(HostRadio& peer) { peer_ = &peer; }
+  /// Every radio this one sends to. The robot's radio reaches every bridge (one channel: each bridge
+  /// hears each payload, with its own loss and corruption draws); a bridge's radio reaches the robot.
+  void connect(HostRadio& peer) { peers_.push_back(&peer); }
 
   bool send(std::span<const std::uint8_t> payload) override {
-    if (payload.empty() || payload.size() > hal::kRadioMaxPayload || peer_->rx_.size() >= kCapacity) {
+    const bool room = std::any_of(peers_.begin(), peers_.end(),
+                                  [](const HostRadio* p) { return p->rx_.size() < kCapacity; });
+    if (payload.empty() || payload.size() > hal::kRadioMaxPayload || !room) {
       ++counters_.dropped;
       return false;
     }
     ++counters_.sent;
+    for (HostRadio* peer : peers_)
+      if (peer->rx_.size() < kCapacity) send_to(*peer, payload);
+    return true;
+  }
+
+  std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) override {
+    if (rx_.empty() || static_cast<std::int32_t>(clock_->now_ms() - rx_.front().deliver_ms) < 0) return 0;
+    const InFlight f = rx_.front();
+    rx_.pop_front();
+    std::copy(f.bytes.begin(), f.bytes.begin() + f.size, out.begin());
+    return f.size;
+  }
+
+  hal::RadioCounters counters() const override { return counters_; }
+  /// Over every peer: a payload heard by two bridges counts twice.
+  const ChannelStats& stats() const { return stats_; }
+
+ private:
+  void send_to(HostRadio& peer, std::span<const std::uint8_t> payload) {
     ++stats_.sent;
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     bool delivered = false;
@@ -96,7 +120,7 @@ class HostRadio final : public hal::Radio {
     if (!delivered) {
       ++counters_.losses;
       ++stats_.lost;
-      return true;  // accepted by the radio; given up after the last retransmission
+      return;  // accepted by the radio; given up after the last retransmission
     }
     InFlight f;
     f.deliver_ms = clock_->now_ms() + faults_->latency_ms;
@@ -113,27 +137,14 @@ class HostRadio final : public hal::Radio {
       }
       if (corrupted) ++stats_.corrupted;
     }
-    peer_->rx_.push_back(f);
-    return true;
+    peer.rx_.push_back(f);
   }
 
-  std::size_t receive(std::span<std::uint8_t, hal::kRadioMaxPayload> out) override {
-    if (rx_.empty() || static_cast<std::int32_t>(clock_->now_ms() - rx_.front().deliver_ms) < 0) return 0;
-    const InFlight f = rx_.front();
-    rx_.pop_front();
-    std::copy(f.bytes.begin(), f.bytes.begin() + f.size, out.begin());
-    return f.size;
-  }
-
-  hal::RadioCounters counters() const override { return counters_; }
-  const ChannelStats& stats() const { return stats_; }
-
- private:
   static constexpr std::size_t kCapacity = 256;  // payloads in the air or in the peer's RX FIFO
   const RadioFaults* faults_;
   std::mt19937_64* rng_;
   const HostClock* clock_;
-  HostRadio* peer_ = nullptr;
+  std::vector<HostRadio*> peers_;
   std::deque<InFlight> rx_;  // payloads towards this end, in order of delivery time
   hal::RadioCounters counters_;
   ChannelStats stats_;
@@ -186,32 +197,19 @@ robot::RobotConfig robot_config(const HostSystemConfig& c) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-struct HostSystem::Impl {
-  explicit Impl(const HostSystemConfig& c)
-      : config(c),
-        faults(c.radio),
-        rng(c.seed ^ 0x9E3779B97F4A7C15ull),
-        bridge_radio(faults, rng, clock),
-        robot_radio(faults, rng, clock),
-        body(c.profile, c.seed),
-        motors(clock, c.motor_fault_at_ms),
-        encoders(body),
-        bridge(uart, bridge_radio),
-        robot(robot_config(c), robot_radio, motors, encoders) {
-    bridge_radio.connect(robot_radio);
-    robot_radio.connect(bridge_radio);
-    body.reset(c.initial_pose);
-  }
+/// One station's USB bridge: its UART (and the line to the station), its radio, its application.
+struct HostBridge {
+  HostBridge(const RadioFaults& faults, std::mt19937_64& rng, const HostClock& clock)
+      : radio(faults, rng, clock), app(uart, radio) {}
 
-  void step() {
-    clock.advance();
-    const std::uint32_t now = clock.now_ms();
-    // UART, 10 bits per byte.
-    credit_in += static_cast<double>(config.serial_baud) / 10000.0;
-    credit_out += static_cast<double>(config.serial_baud) / 10000.0;
+  /// The UART at `baud`, 10 bits per byte, for one millisecond; bytes lost to a full RX ring are
+  /// counted in `overruns`.
+  void move_bytes(std::uint32_t baud, std::uint64_t& overruns) {
+    credit_in += static_cast<double>(baud) / 10000.0;
+    credit_out += static_cast<double>(baud) / 10000.0;
     while (credit_in >= 1.0 && !line_in.empty()) {
       credit_in -= 1.0;
-      if (!uart.rx_.push(line_in.front())) ++counters.uart_rx_overruns;
+      if (!uart.rx_.push(line_in.front())) ++overruns;
       line_in.pop_front();
     }
     if (line_in.empty()) credit_in = std::min(credit_in, 1.0);
@@ -221,25 +219,54 @@ struct HostSystem::Impl {
       line_out.push_back(out_byte);
     }
     if (uart.tx_.size() == 0) credit_out = std::min(credit_out, 1.0);
+  }
 
-    bridge.tick_1ms(now);
+  HostSerialPort uart;
+  std::deque<std::uint8_t> line_in;   // written by the station, not yet on the wire
+  std::deque<std::uint8_t> line_out;  // arrived at the station, not yet read
+  double credit_in = 0, credit_out = 0;
+  HostRadio radio;
+  bridge::BridgeApp app;
+};
+
+struct HostSystem::Impl {
+  explicit Impl(const HostSystemConfig& c)
+      : config(c),
+        faults(c.radio),
+        rng(c.seed ^ 0x9E3779B97F4A7C15ull),
+        robot_radio(faults, rng, clock),
+        body(c.profile, c.seed),
+        motors(clock, c.motor_fault_at_ms),
+        encoders(body),
+        robot(robot_config(c), robot_radio, motors, encoders) {
+    for (std::size_t i = 0; i < std::max<std::size_t>(c.bridges, 1); ++i) {
+      bridges.push_back(std::make_unique<HostBridge>(faults, rng, clock));
+      bridges.back()->radio.connect(robot_radio);
+      robot_radio.connect(bridges.back()->radio);
+    }
+    body.reset(c.initial_pose);
+  }
+
+  void step() {
+    clock.advance();
+    const std::uint32_t now = clock.now_ms();
+    for (auto& b : bridges) b->move_bytes(config.serial_baud, counters.uart_rx_overruns);
+    for (auto& b : bridges) b->app.tick_1ms(now);
     body.step(motors.left_radps_, motors.right_radps_, 0.001);
     robot.tick_1ms(now);
   }
+
+  HostBridge& bridge(std::size_t i) { return *bridges.at(i); }
 
   HostSystemConfig config;
   RadioFaults faults;
   HostClock clock;
   std::mt19937_64 rng;
-  HostSerialPort uart;
-  std::deque<std::uint8_t> line_in;   // written by the station, not yet on the wire
-  std::deque<std::uint8_t> line_out;  // arrived at the station, not yet read
-  double credit_in = 0, credit_out = 0;
-  HostRadio bridge_radio, robot_radio;
+  HostRadio robot_radio;
+  std::vector<std::unique_ptr<HostBridge>> bridges;  // the first is the one serial_write() feeds
   core::RobotBody body;
   HostMotorDriver motors;
   HostEncoders encoders;
-  bridge::BridgeApp bridge;
   robot::RobotApp robot;
   HostCounters counters;
 };
@@ -248,16 +275,30 @@ HostSystem::HostSystem(const HostSystemConfig& config) : impl_(std::make_unique<
 HostSystem::~HostSystem() = default;
 
 void HostSystem::serial_write(std::span<const std::uint8_t> bytes) {
-  impl_->line_in.insert(impl_->line_in.end(), bytes.begin(), bytes.end());
+  serial_write(0, bytes);
 }
 
 std::size_t HostSystem::serial_read(std::span<std::uint8_t> out) {
+  return serial_read(0, out);
+}
+
+void HostSystem::serial_write(std::size_t bridge, std::span<const std::uint8_t> bytes) {
+  std::deque<std::uint8_t>& line = impl_->bridge(bridge).line_in;
+  line.insert(line.end(), bytes.begin(), bytes.end());
+}
+
+std::size_t HostSystem::serial_read(std::size_t bridge, std::span<std::uint8_t> out) {
+  std::deque<std::uint8_t>& line = impl_->bridge(bridge).line_out;
   std::size_t n = 0;
-  while (n < out.size() && !impl_->line_out.empty()) {
-    out[n++] = impl_->line_out.front();
-    impl_->line_out.pop_front();
+  while (n < out.size() && !line.empty()) {
+    out[n++] = line.front();
+    line.pop_front();
   }
   return n;
+}
+
+std::size_t HostSystem::bridge_count() const {
+  return impl_->bridges.size();
 }
 
 void HostSystem::advance_ms(std::uint32_t dt_ms) {
@@ -292,7 +333,12 @@ const robot::RobotApp& HostSystem::robot() const {
 
 HostCounters HostSystem::counters() const {
   HostCounters c = impl_->counters;
-  const ChannelStats& down = impl_->bridge_radio.stats();
+  ChannelStats down;
+  for (const auto& b : impl_->bridges) {
+    down.sent += b->radio.stats().sent;
+    down.lost += b->radio.stats().lost;
+    down.corrupted += b->radio.stats().corrupted;
+  }
   const ChannelStats& up = impl_->robot_radio.stats();
   c.radio_to_robot_sent = down.sent;
   c.radio_to_robot_lost = down.lost;

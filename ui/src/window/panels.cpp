@@ -131,6 +131,7 @@ RobotPanel::RobotPanel(StationController& controller, QWidget* parent)
   faults_ = value_label(this);
   faults_->setWordWrap(true);
   link_ = value_label(this);
+  link_->setWordWrap(true);
   heartbeat_ = value_label(this);
   form->addRow(tr("State"), state_);
   form->addRow(tr("Firmware"), firmware_);
@@ -162,6 +163,10 @@ QString RobotPanel::state_text() const {
   return state_->text();
 }
 
+QString RobotPanel::link_text() const {
+  return link_->text();
+}
+
 void RobotPanel::refresh() {
   const station::Session* s = controller_.session();
   if (s == nullptr) {
@@ -170,6 +175,8 @@ void RobotPanel::refresh() {
     firmware_->setText(QStringLiteral("-"));
     faults_->setText(QStringLiteral("-"));
     link_->setText(tr("closed"));
+    link_->setToolTip(QString());
+    link_->setStyleSheet(QString());
     heartbeat_->setText(QStringLiteral("-"));
     return;
   }
@@ -189,7 +196,16 @@ void RobotPanel::refresh() {
   const QString faults = status ? station::describe_faults(status->faults) : QString();
   faults_->setText(faults.isEmpty() ? tr("none") : faults);
   faults_->setStyleSheet(faults.isEmpty() ? QString() : QStringLiteral("color: #c53030;"));
-  link_->setText(QLatin1String(station::to_string(s->link_state())));
+  if (s->link_state() == station::LinkState::kHandshaking && s->owned_by_another_station()) {
+    // Refused: the robot is another station's until it goes quiet; our Hellos go on meanwhile.
+    link_->setText(tr("owned by another station"));
+    link_->setToolTip(s->ownership_refusal());
+    link_->setStyleSheet(QStringLiteral("color: #c53030;"));
+  } else {
+    link_->setText(QLatin1String(station::to_string(s->link_state())));
+    link_->setToolTip(QString());
+    link_->setStyleSheet(QString());
+  }
   const auto& last = s->stats().robot.last_frame_ms;
   if (last) {
     const double age_s = static_cast<double>(s->now_ms() - std::min(*last, s->now_ms())) / 1000.0;

@@ -42,11 +42,16 @@ struct HostSystemConfig {
   std::uint16_t sample_time_ms = 100;  ///< the robot's default Ts (until SetParameters)
   /// Fault knob: the motor driver reports a fault from this simulated time on (never if unset).
   std::optional<std::uint32_t> motor_fault_at_ms;
+  /// Bridges on the robot's radio channel (at least 1): one per station, as two stations' USB bridges
+  /// on one channel. Each relays its own station's frames to the robot; every robot payload reaches
+  /// every bridge (each with its own loss and corruption draws), and each relays it to its station.
+  std::size_t bridges = 1;
 };
 
 /// Counters of the simulated parts, for tests and the simulator's display.
 struct HostCounters {
   std::uint64_t radio_to_robot_sent = 0, radio_to_robot_lost = 0, radio_to_robot_corrupted = 0;
+  /// Towards the bridges: a payload heard by two bridges counts twice.
   std::uint64_t radio_to_bridge_sent = 0, radio_to_bridge_lost = 0, radio_to_bridge_corrupted = 0;
   std::uint64_t uart_rx_overruns = 0;        ///< station bytes lost because the bridge's RX buffer was full
   std::uint64_t robot_frames_rejected = 0;   ///< radio payloads the robot's frame check refused
@@ -60,10 +65,14 @@ class HostSystem {
   HostSystem(const HostSystem&) = delete;
   HostSystem& operator=(const HostSystem&) = delete;
 
-  /// Bytes from the station into the bridge's UART (queued; consumed as simulated time passes).
+  /// Bytes from the station into the (first) bridge's UART (queued; consumed as simulated time passes).
   void serial_write(std::span<const std::uint8_t> bytes);
-  /// Bytes the bridge's UART has sent towards the station since the last call; returns the count.
+  /// Bytes the (first) bridge's UART has sent towards the station since the last call; returns the count.
   std::size_t serial_read(std::span<std::uint8_t> out);
+  /// The same for bridge `bridge` (0 .. bridge_count() - 1; std::out_of_range beyond).
+  void serial_write(std::size_t bridge, std::span<const std::uint8_t> bytes);
+  std::size_t serial_read(std::size_t bridge, std::span<std::uint8_t> out);
+  std::size_t bridge_count() const;
 
   /// Advances simulated time by dt_ms in 1 ms steps (robot control, radio, UART, plant).
   void advance_ms(std::uint32_t dt_ms);

@@ -53,6 +53,8 @@ class RobotPanel : public QWidget {
  public:
   explicit RobotPanel(StationController& controller, QWidget* parent = nullptr);
   QString state_text() const;
+  /// The Link row: the link state, or "owned by another station" while the robot refuses us.
+  QString link_text() const;
 
  private:
   void refresh();

@@ -74,6 +74,9 @@ class Session : public QObject {
   std::uint8_t last_telemetry_flags() const { return link_.last_telemetry_flags(); }
   /// True while the robot is still coming to rest after a run stopped early (RobotView::stopping).
   bool robot_stopping() const { return link_.robot_stopping(now_ms()); }
+  /// StationLink::owned_by_another_station(), ownership_refusal().
+  bool owned_by_another_station() const { return link_.owned_by_another_station(); }
+  QString ownership_refusal() const { return QString::fromStdString(link_.ownership_refusal()); }
   Transport& transport() { return transport_; }
   const SessionConfig& config() const { return config_; }
   std::uint64_t now_ms() const { return transport_.now_ms(); }

@@ -98,6 +98,12 @@ class StationLink {
   bool robot_stopping(std::uint64_t now_ms) const { return robot_.stopping(now_ms); }
   const StationLinkConfig& config() const { return config_; }
   const UploadSender* uploader() const { return upload_.sender(); }
+  /// Whether the robot refused this handshake's Hello because another station owns it (until it
+  /// answers ours, or the handshake begins again); ownership_refusal() says it in words.
+  bool owned_by_another_station() const { return refusal_told_ && !handshake_.done(); }
+  /// "robot 0 is owned by another station (2 Hello(s) refused); saying Hello again until it is free"
+  /// (the handshake failure's reason after a refusal).
+  std::string ownership_refusal() const { return owned_by_another(); }
   /// The source address of every frame sent: the session address the robot assigned in its answer to
   /// our Hello, address::kStation before that.
   std::uint8_t source_address() const { return source_address_; }

@@ -1,0 +1,402 @@
+// Two stations on one robot's radio channel, over trackstation-robot-sim's two ptys (--link and
+// --second-link): station A takes the robot through the first bridge and runs the paper square;
+// station B on the second bridge cannot take it, cannot stop the run, cannot keep it alive with its
+// heartbeats, but stops it with an EmergencyStop; once A is gone and the robot is free, B takes it.
+// And `trackstation run` on the second link gives up with the reason while A holds the robot.
+//
+// Both stations are the station core (link/station/core's StationLink) on the real pty, on the wall
+// clock; what a station core would not send (heartbeats before its handshake) is written as raw
+// frames. Every wait has a generous timeout; the one time bound asserted is the robot's failsafe
+// (its documented behaviour, with a margin of seconds).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "child_process.hpp"
+#include "trackstation/core/trajectory.hpp"
+#include "trackstation/link/frame.hpp"
+#include "trackstation/link/messages.hpp"
+#include "trackstation/link/station/core/station_link.hpp"
+#include "trackstation/link/upload.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace link = ts::link;
+namespace lst = ts::link::station;
+using ts::test_child::Child;
+using ts::test_child::Clock;
+
+constexpr std::uint32_t kIdA = 0xA11CE001u, kIdB = 0xB0B00002u;
+
+/// [ms] of wall clock since the first call: every station's clock.
+std::uint64_t now_ms() {
+  static const Clock::time_point t0 = Clock::now();
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
+}
+
+/// A robot Status heard on a station's bridge, whoever it was for.
+struct HeardStatus {
+  std::uint64_t at_ms;
+  std::uint8_t destination;
+  link::Status status;
+};
+
+/// The station core on a pty: pump() reads, ticks and writes.
+class PtyStation {
+ public:
+  PtyStation(const std::string& path, std::uint32_t station_id, double heartbeat_hz)
+      : fd_(ts::test_child::open_port(path)),
+        link_(config(station_id, heartbeat_hz), [this](const lst::LinkEvent& e) { events.push_back(e); }) {
+    link_.start(now_ms(), "pty " + path);
+    flush();
+  }
+  ~PtyStation() { go_away(); }
+  PtyStation(const PtyStation&) = delete;
+  PtyStation& operator=(const PtyStation&) = delete;
+
+  bool ok() const { return fd_ >= 0; }
+  lst::StationLink& link() { return link_; }
+  const lst::StationLink& link() const { return link_; }
+  int fd() const { return fd_; }
+
+  /// Reads what came, ticks, writes what the core sends. A silent station does nothing: no frame
+  /// leaves it (as if its link were cut), what comes waits in the pty.
+  void pump() {
+    if (fd_ < 0 || silent) return;
+    std::array<std::uint8_t, 512> buffer{};
+    for (;;) {
+      const ssize_t n = ::read(fd_, buffer.data(), buffer.size());
+      if (n <= 0) break;
+      const auto bytes = std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(n));
+      sniffer_.feed(bytes, [this](const link::FrameView& f) {
+        if (f.header.source != link::address::robot(0)) return;
+        if (auto s = link::decode_message<link::Status>(f))
+          heard.push_back({now_ms(), f.header.destination, *s});
+      });
+      link_.feed(bytes, now_ms());
+    }
+    link_.tick(now_ms());
+    flush();
+  }
+
+  /// A frame from `source` to the robot that the station core would not send.
+  template <typename Msg>
+  void send_raw(const Msg& msg, std::uint8_t source) {
+    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
+    const auto n = link::encode_message(msg, source, link::address::robot(0), raw_sequence_++, wire);
+    ASSERT_TRUE(n.has_value());
+    write_all(std::span<const std::uint8_t>(wire).first(*n));
+  }
+
+  /// Closes the port: the station is gone.
+  void go_away() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+  template <typename E>
+  const E* last_event(const std::function<bool(const E&)>& pred = {}) const {
+    for (auto it = events.rbegin(); it != events.rend(); ++it)
+      if (const E* e = std::get_if<E>(&*it); e && (!pred || pred(*e))) return e;
+    return nullptr;
+  }
+  /// The robot state this station's core believes.
+  std::optional<link::RobotState> state() const { return link_.robot_state(); }
+
+  bool silent = false;
+  std::optional<std::uint64_t> last_write_ms;  ///< the last frame written
+  std::vector<lst::LinkEvent> events;
+  /// Every robot Status heard on this station's bridge, whoever it was addressed to: the robot's
+  /// frames reach every bridge on its channel.
+  std::vector<HeardStatus> heard;
+
+ private:
+  static lst::StationLinkConfig config(std::uint32_t station_id, double heartbeat_hz) {
+    lst::StationLinkConfig c;
+    c.station_id = station_id;
+    c.heartbeat_hz = heartbeat_hz;
+    return c;
+  }
+  void flush() {
+    while (auto frame = link_.poll_transmit()) write_all(*frame);
+  }
+  void write_all(std::span<const std::uint8_t> bytes) {
+    if (fd_ < 0) return;
+    while (!bytes.empty()) {
+      const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+      if (n > 0) {
+        bytes = bytes.subspan(static_cast<std::size_t>(n));
+        continue;
+      }
+      pollfd p{fd_, POLLOUT, 0};
+      if (::poll(&p, 1, 100) < 0) return;
+    }
+    last_write_ms = now_ms();
+  }
+
+  int fd_;
+  lst::StationLink link_;
+  link::Deframer sniffer_;
+  std::uint8_t raw_sequence_ = 0;
+};
+
+/// Pumps the stations (and calls `each`, when given) until pred() or timeout_ms of wall clock.
+bool drive(const std::vector<PtyStation*>& stations, const std::function<bool()>& pred, int timeout_ms,
+           const std::function<void()>& each = {}) {
+  const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (Clock::now() < end) {
+    for (PtyStation* s : stations) s->pump();
+    if (each) each();
+    if (pred()) return true;
+    std::array<pollfd, 4> fds{};
+    nfds_t n = 0;
+    for (PtyStation* s : stations)
+      if (s->fd() >= 0 && !s->silent && n < fds.size()) fds[n++] = {s->fd(), POLLIN, 0};
+    ::poll(fds.data(), n, 2);
+  }
+  return pred();
+}
+
+/// trackstation-robot-sim with both links; its two ptys are up when this returns.
+struct Sim {
+  Child child;
+  std::string first, second;
+  explicit Sim(const std::vector<std::string>& extra) {
+    const std::string stem = (fs::temp_directory_path() / ("ts-two-stations-" + std::to_string(::getpid()) +
+                                                           "-" + std::to_string(++count)))
+                                 .string();
+    first = stem + "-a";
+    second = stem + "-b";
+    std::vector<std::string> args = {"--link", first, "--second-link", second};
+    args.insert(args.end(), extra.begin(), extra.end());
+    child = ts::test_child::spawn(TS_ROBOT_SIM, args);
+    up = ts::test_child::read_line(child.out, 10000).has_value() &&
+         ts::test_child::read_line(child.out, 10000).has_value();
+  }
+  ~Sim() {
+    ::kill(child.pid, SIGTERM);
+    ts::test_child::wait_exit(child.pid, 5000);
+    ::close(child.out);
+    ::close(child.err);
+  }
+  Sim(const Sim&) = delete;
+  Sim& operator=(const Sim&) = delete;
+  bool up = false;
+  static inline int count = 0;
+};
+
+/// The paper's square (Section V): 2 m sides at 0.1 m/s, instant heading changes, Ts = 0.1 s.
+std::vector<link::TrajectorySampleWire> paper_square() {
+  namespace core = ts::core;
+  core::SegmentPath square{{0, 0, 0},
+                           {core::Straight{0.1, 20}, core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
+                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
+                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20}}};
+  std::vector<link::TrajectorySampleWire> samples;
+  for (const auto& r : core::sample_segments(square, 0.1).samples)
+    samples.push_back({static_cast<float>(r.x_m), static_cast<float>(r.y_m), static_cast<float>(r.theta_rad),
+                       static_cast<float>(r.v_mps), static_cast<float>(r.omega_radps)});
+  return samples;
+}
+
+/// A takes the robot, uploads the paper square and starts it (the robot 0.5 m right of the start).
+void take_and_start(PtyStation& a) {
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(drive(
+      {&a}, [&] { return a.link().link_state() == lst::LinkState::kUp; }, 20000))
+      << "A: no handshake";
+  const auto samples = paper_square();
+  ASSERT_TRUE(a.link().upload(samples, 100, now_ms()));
+  ASSERT_TRUE(drive(
+      {&a}, [&] { return a.last_event<lst::events::UploadFinished>() != nullptr; }, 60000));
+  ASSERT_TRUE(a.last_event<lst::events::UploadFinished>()->ok)
+      << a.last_event<lst::events::UploadFinished>()->reason;
+  a.link().start_run(link::trajectory_hash(100, samples), 0.0f, -0.5f, 0.0f, now_ms());
+  ASSERT_TRUE(drive(
+      {&a}, [&] { return a.state() == link::RobotState::kRunning; }, 20000))
+      << "A: not running";
+}
+
+bool refused_for_ownership(const PtyStation& b) {
+  return b.link().owned_by_another_station() && b.link().stats().ownership_refusals > 0;
+}
+
+// (a) B's Hello is refused and its handshake failure says why; (b) its Stop does not stop A's run,
+// which finishes; then A goes away and, the robot free after 3 s of its silence, B takes it.
+TEST(TwoStations, SecondStationCannotTakeOrStopTheRunAndTakesTheRobotOnceFree) {
+  // 10 x: the square's 80 s take 8 s; a failsafe of 3 s of wall clock keeps this test about
+  // ownership on a loaded machine (TwoStations.OtherStationsHeartbeatsDoNotKeepTheRunAlive is the
+  // failsafe's).
+  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
+  ASSERT_TRUE(sim.up);
+  PtyStation a(sim.first, kIdA, 20);
+  take_and_start(a);
+  if (HasFatalFailure()) return;
+
+  PtyStation b(sim.second, kIdB, 20);
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
+      << "B: not refused";
+  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
+  b.link().stop_run(now_ms());
+  // B's handshake fails after 3 s with the reason; A's run goes on.
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return b.last_event<lst::events::HandshakeFailed>() != nullptr; }, 30000));
+  const std::string why = b.last_event<lst::events::HandshakeFailed>()->reason;
+  EXPECT_EQ(why.rfind("robot 0 is owned by another station (", 0), 0u) << why;
+  EXPECT_NE(why.find("Hello(s) refused); saying Hello again until it is free"), std::string::npos) << why;
+  b.link().stop_run(now_ms());  // and once more, later in the run
+
+  ASSERT_TRUE(drive(
+      {&a, &b},
+      [&] { return a.state() == link::RobotState::kFinished || a.state() == link::RobotState::kAborted; },
+      120000));
+  EXPECT_EQ(a.state(), link::RobotState::kFinished);
+  ASSERT_TRUE(a.link().robot_status().has_value());
+  EXPECT_EQ(a.link().robot_status()->faults, 0);
+  // The robot's frames reached B's bridge too (for A's session address); B's core ignored them.
+  const std::uint8_t a_address = a.link().source_address();
+  EXPECT_TRUE(std::any_of(b.heard.begin(), b.heard.end(), [&](const HeardStatus& h) {
+    return h.destination == a_address && h.status.state == link::RobotState::kFinished;
+  }));
+  EXPECT_GT(b.link().stats().for_other_stations, 0u);
+  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
+
+  a.go_away();
+  ASSERT_TRUE(drive(
+      {&b}, [&] { return b.link().link_state() == lst::LinkState::kUp; }, 30000))
+      << "B did not take the robot after A went away";
+  EXPECT_NE(b.link().source_address(), link::address::kStation);
+  // A's trajectory is not B's to run: the robot dropped it for its new owner.
+  EXPECT_TRUE(drive(
+      {&b}, [&] { return b.state() == link::RobotState::kIdle; }, 10000));
+}
+
+// (c) A goes silent in the run while B heartbeats (from the unowned address and from another session
+// address): the robot's failsafe aborts the run about its timeout after A's last frame; then, the
+// robot at rest and free, B takes it.
+TEST(TwoStations, OtherStationsHeartbeatsDoNotKeepTheRunAlive) {
+  constexpr std::uint64_t kFailsafeMs = 1000;  // of wall clock
+  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", std::to_string(kFailsafeMs)});
+  ASSERT_TRUE(sim.up);
+  PtyStation a(sim.first, kIdA, 20);
+  take_and_start(a);
+  if (HasFatalFailure()) return;
+  PtyStation b(sim.second, kIdB, 20);
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
+      << "B: not refused";
+  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+
+  const std::uint8_t a_address = a.link().source_address();
+  const std::uint8_t other_address =
+      a_address == link::address::kSessionLast ? link::address::kSessionFirst : a_address + 1;
+  std::uint64_t last_b_heartbeat = 0;
+  auto b_heartbeats = [&] {
+    const std::uint64_t now = now_ms();
+    if (now - last_b_heartbeat < 50) return;
+    last_b_heartbeat = now;
+    b.send_raw(link::Heartbeat{static_cast<std::uint32_t>(now), 0}, link::address::kStation);
+    b.send_raw(link::Heartbeat{static_cast<std::uint32_t>(now), 0}, other_address);
+  };
+  a.silent = true;
+  const std::uint64_t silent_from = *a.last_write_ms;
+  auto aborted = [&] {
+    return std::any_of(b.heard.begin(), b.heard.end(), [&](const HeardStatus& h) {
+      return h.destination == a_address && h.status.state != link::RobotState::kRunning;
+    });
+  };
+  ASSERT_TRUE(drive({&a, &b}, aborted, 60000, b_heartbeats)) << "the run went on";
+  const auto h = std::find_if(b.heard.begin(), b.heard.end(), [&](const HeardStatus& s) {
+    return s.destination == a_address && s.status.state != link::RobotState::kRunning;
+  });
+  EXPECT_EQ(h->status.state, link::RobotState::kAborted);
+  EXPECT_EQ(h->status.faults, link::fault::kHeartbeatTimeout);
+  const std::uint64_t after_ms = h->at_ms - silent_from;
+  std::printf("A silent from %llu ms, the robot aborted %llu ms later (failsafe %llu ms)\n",
+              static_cast<unsigned long long>(silent_from), static_cast<unsigned long long>(after_ms),
+              static_cast<unsigned long long>(kFailsafeMs));
+  // Not before the failsafe's time (the simulator's clock slips behind the wall clock under load,
+  // never ahead), and within it plus a margin for a loaded machine; B's heartbeats kept nothing alive.
+  EXPECT_GE(after_ms, kFailsafeMs - 50);
+  EXPECT_LE(after_ms, kFailsafeMs + 4000);
+
+  ASSERT_TRUE(drive(
+      {&b}, [&] { return b.link().link_state() == lst::LinkState::kUp; }, 30000, b_heartbeats))
+      << "B did not take the robot once it was free";
+  EXPECT_TRUE(drive(
+      {&b}, [&] { return b.state() == link::RobotState::kIdle; }, 10000, b_heartbeats));
+}
+
+// (d) B's EmergencyStop, obeyed from anyone, stops A's run.
+TEST(TwoStations, OtherStationsEmergencyStopStopsTheRun) {
+  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
+  ASSERT_TRUE(sim.up);
+  PtyStation a(sim.first, kIdA, 20);
+  take_and_start(a);
+  if (HasFatalFailure()) return;
+  PtyStation b(sim.second, kIdB, 20);
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
+      << "B: not refused";
+  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+  b.link().emergency_stop(now_ms());
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return a.state() != link::RobotState::kRunning; }, 30000));
+  EXPECT_EQ(a.state(), link::RobotState::kAborted);
+  ASSERT_TRUE(a.link().robot_status().has_value());
+  EXPECT_TRUE(a.link().robot_status()->faults & link::fault::kEmergencyStop)
+      << a.link().robot_status()->faults;
+  EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);  // A still owns the robot
+  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
+}
+
+// `trackstation run` on the second link while A holds the robot through the first: it gives up
+// after its handshake timeout (3 s) with the reason on stderr and exit code 4, within 10 s.
+TEST(TwoStations, TrackstationRunGivesUpWithTheReasonWhenTheRobotIsOwned) {
+  Sim sim({});  // real time: the robot's 3 s owner release is 3 s of wall clock
+  ASSERT_TRUE(sim.up);
+  PtyStation a(sim.first, kIdA, 5);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(drive(
+      {&a}, [&] { return a.link().link_state() == lst::LinkState::kUp; }, 20000));
+
+  const auto start = Clock::now();
+  Child run = ts::test_child::spawn(TS_TRACKSTATION, {"run", "--port", sim.second, "--trajectory",
+                                                      TS_RESOURCES_DIR "/trajectories/paper_square.json"});
+  std::optional<int> code;
+  // A watchdog of 30 s fails a hang; A keeps its robot meanwhile.
+  drive(
+      {&a}, [&] { return (code = ts::test_child::exited(run.pid)).has_value(); }, 30000);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (!code) code = ts::test_child::wait_exit(run.pid, 0);  // killed: -2
+  const std::string err = ts::test_child::read_all(run.err, 5000);
+  const std::string out = ts::test_child::read_all(run.out, 5000);
+  ::close(run.out);
+  ::close(run.err);
+  std::printf("trackstation run ended after %.1f s with %d\n", wall_s, *code);
+  ASSERT_NE(*code, -2) << "trackstation run did not end within 30 s";
+  EXPECT_EQ(*code, 4) << err << out;
+  EXPECT_EQ(err.rfind("trackstation run: no handshake: robot 0 is owned by another station (", 0), 0u) << err;
+  EXPECT_NE(err.find("saying Hello again until it is free"), std::string::npos) << err;
+  EXPECT_LT(wall_s, 10.0);  // the documented behaviour: the handshake timeout, not a speed figure
+  EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);
+}
+
+}  // namespace
