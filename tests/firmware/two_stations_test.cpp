@@ -261,18 +261,26 @@ TEST(TwoStations, SecondStationCannotTakeOrStopTheRunAndTakesTheRobotOnceFree) {
   EXPECT_NE(why.find("Hello(s) refused); saying Hello again until it is free"), std::string::npos) << why;
   b.link().stop_run(now_ms());  // and once more, later in the run
 
+  // The robot's Status (the telemetry's flags may tell A first).
   ASSERT_TRUE(drive(
       {&a, &b},
-      [&] { return a.state() == link::RobotState::kFinished || a.state() == link::RobotState::kAborted; },
+      [&] {
+        const auto s = a.link().robot_status();
+        return s && (s->state == link::RobotState::kFinished || s->state == link::RobotState::kAborted);
+      },
       120000));
-  EXPECT_EQ(a.state(), link::RobotState::kFinished);
-  ASSERT_TRUE(a.link().robot_status().has_value());
+  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kFinished);
   EXPECT_EQ(a.link().robot_status()->faults, 0);
   // The robot's frames reached B's bridge too (for A's session address); B's core ignored them.
   const std::uint8_t a_address = a.link().source_address();
-  EXPECT_TRUE(std::any_of(b.heard.begin(), b.heard.end(), [&](const HeardStatus& h) {
-    return h.destination == a_address && h.status.state == link::RobotState::kFinished;
-  }));
+  EXPECT_TRUE(drive(
+      {&a, &b},
+      [&] {
+        return std::any_of(b.heard.begin(), b.heard.end(), [&](const HeardStatus& h) {
+          return h.destination == a_address && h.status.state == link::RobotState::kFinished;
+        });
+      },
+      10000));
   EXPECT_GT(b.link().stats().for_other_stations, 0u);
   EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
 
@@ -316,15 +324,18 @@ TEST(TwoStations, OtherStationsHeartbeatsDoNotKeepTheRunAlive) {
   };
   a.silent = true;
   const std::uint64_t silent_from = *a.last_write_ms;
-  auto aborted = [&] {
-    return std::any_of(b.heard.begin(), b.heard.end(), [&](const HeardStatus& h) {
-      return h.destination == a_address && h.status.state != link::RobotState::kRunning;
-    });
+  // The robot's first Status to A since A went silent saying it no longer runs, heard on B's bridge.
+  const std::size_t heard_before = b.heard.size();
+  auto ended = [&] {
+    return std::find_if(b.heard.begin() + static_cast<std::ptrdiff_t>(heard_before), b.heard.end(),
+                        [&](const HeardStatus& s) {
+                          return s.destination == a_address && s.status.state != link::RobotState::kRunning;
+                        });
   };
-  ASSERT_TRUE(drive({&a, &b}, aborted, 60000, b_heartbeats)) << "the run went on";
-  const auto h = std::find_if(b.heard.begin(), b.heard.end(), [&](const HeardStatus& s) {
-    return s.destination == a_address && s.status.state != link::RobotState::kRunning;
-  });
+  ASSERT_TRUE(drive(
+      {&a, &b}, [&] { return ended() != b.heard.end(); }, 60000, b_heartbeats))
+      << "the run went on";
+  const auto h = ended();
   EXPECT_EQ(h->status.state, link::RobotState::kAborted);
   EXPECT_EQ(h->status.faults, link::fault::kHeartbeatTimeout);
   const std::uint64_t after_ms = h->at_ms - silent_from;
@@ -360,7 +371,15 @@ TEST(TwoStations, OtherStationsEmergencyStopStopsTheRun) {
   ASSERT_TRUE(drive(
       {&a, &b}, [&] { return a.state() != link::RobotState::kRunning; }, 30000));
   EXPECT_EQ(a.state(), link::RobotState::kAborted);
-  ASSERT_TRUE(a.link().robot_status().has_value());
+  // The robot's Status says why (the telemetry's flags may have told A first).
+  ASSERT_TRUE(drive(
+      {&a, &b},
+      [&] {
+        const auto s = a.link().robot_status();
+        return s && s->state != link::RobotState::kRunning;
+      },
+      30000));
+  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kAborted);
   EXPECT_TRUE(a.link().robot_status()->faults & link::fault::kEmergencyStop)
       << a.link().robot_status()->faults;
   EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);  // A still owns the robot

@@ -886,7 +886,7 @@ TEST_F(GuiTest, ARobotOwnedByAnotherStationShowsSoUntilItIsFree) {
       },
       15000))
       << events();
-  EXPECT_EQ(window_->robot_panel().link_text(), QLatin1String("owned by another station"));
+  EXPECT_EQ(window_->robot_panel().link_text().toStdString(), "owned by another station");
   EXPECT_EQ(other.link_state(), link::station::LinkState::kUp);  // the owner keeps its robot
 
   other_talks = false;  // the other station goes quiet: 3 s later the robot is free and ours

@@ -386,9 +386,11 @@ TEST(StationLink, ARobotOwnedByAnotherStationRefusesUsWeSayWhyAndKeepGreeting) {
   Harness h;
   h.start();
   h.take_sent();
+  EXPECT_FALSE(h.link.owned_by_another_station());
   h.now += 12;
   h.feed(frame_of(test::robot_hello(test::kStationId, 0), kRobot, h.robot_seq++, address::kStation));
   EXPECT_EQ(h.link.link_state(), LinkState::kHandshaking);
+  EXPECT_TRUE(h.link.owned_by_another_station());
   EXPECT_EQ(h.link.stats().ownership_refusals, 1u);
   EXPECT_EQ(h.link.source_address(), address::kStation);
   const auto states = h.of<events::LinkStateChanged>();
@@ -407,11 +409,14 @@ TEST(StationLink, ARobotOwnedByAnotherStationRefusesUsWeSayWhyAndKeepGreeting) {
   ASSERT_EQ(failed.size(), 1u);
   EXPECT_EQ(failed[0].reason,
             "robot 0 is owned by another station (5 Hello(s) refused); saying Hello again until it is free");
+  EXPECT_EQ(h.link.ownership_refusal(), failed[0].reason);
+  EXPECT_TRUE(h.link.owned_by_another_station());
   // Once the owner's silence frees the robot, our next Hello takes it.
   h.run_for(500);
   h.feed(frame_of(test::robot_hello(), kRobot, h.robot_seq++, address::kStation));
   EXPECT_EQ(h.link.link_state(), LinkState::kUp);
   EXPECT_EQ(h.link.source_address(), test::kSession);
+  EXPECT_FALSE(h.link.owned_by_another_station());
 }
 
 TEST(StationLink, AHeartbeatToNoSessionAfterTheHandshakeMeansTheRobotFreedUs) {

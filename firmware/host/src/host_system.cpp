@@ -197,6 +197,8 @@ robot::RobotConfig robot_config(const HostSystemConfig& c) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+namespace {
+
 /// One station's USB bridge: its UART (and the line to the station), its radio, its application.
 struct HostBridge {
   HostBridge(const RadioFaults& faults, std::mt19937_64& rng, const HostClock& clock)
@@ -228,6 +230,8 @@ struct HostBridge {
   HostRadio radio;
   bridge::BridgeApp app;
 };
+
+}  // namespace
 
 struct HostSystem::Impl {
   explicit Impl(const HostSystemConfig& c)
