@@ -246,20 +246,26 @@ void remove_link(const std::optional<std::string>& link) {
     std::filesystem::remove(*link, ec);
 }
 
-/// A new pty, symlinked at `link` when given (`option` names it in errors), its path on stdout after
-/// `label` ("pty: /dev/pts/3").
-std::optional<Pty> plug(const char* option, const std::optional<std::string>& link, const char* label,
-                        std::string& error) {
+/// A new pty, symlinked at `link` when given (`option` names it in errors).
+std::optional<Pty> open_linked(const char* option, const std::optional<std::string>& link,
+                               std::string& error) {
   std::optional<Pty> pty = Pty::open(error);
   if (!pty) return std::nullopt;
   if (link && !make_link(option, *link, pty->slave_path(), error)) return std::nullopt;
-  std::printf("%s: %s\n", label, pty->slave_path().c_str());
-  std::fflush(stdout);
   return pty;
 }
 
+/// The pty's path on stdout after `label` ("pty: /dev/pts/3"), flushed.
+void announce(const char* label, const Pty& pty) {
+  std::printf("%s: %s\n", label, pty.slave_path().c_str());
+  std::fflush(stdout);
+}
+
+/// The first pty again (a replug).
 std::optional<Pty> plug(const Options& o, std::string& error) {
-  return plug("--link", o.link, "pty", error);
+  std::optional<Pty> pty = open_linked("--link", o.link, error);
+  if (pty) announce("pty", *pty);
+  return pty;
 }
 
 /// Station bytes from `pty` into bridge `bridge`'s UART.
@@ -288,16 +294,19 @@ std::uint32_t to_ms(double s) {
 
 int run(const Options& o) {
   std::string error;
-  std::optional<Pty> pty = plug(o, error);
+  // Both ptys and their links before either is announced: a bad --second-link leaves nothing behind.
+  std::optional<Pty> pty = open_linked("--link", o.link, error);
   std::optional<Pty> second;
   if (pty && o.second_link) {
-    second = plug("--second-link", o.second_link, "second pty", error);
+    second = open_linked("--second-link", o.second_link, error);
     if (!second) remove_link(o.link);
   }
   if (!pty || (o.second_link && !second)) {
     std::fprintf(stderr, "trackstation-robot-sim: %s\n", error.c_str());
     return is_option_error(error) ? 2 : 1;  // a bad --link is a bad option
   }
+  announce("pty", *pty);
+  if (second) announce("second pty", *second);
   ts::firmware::host::HostSystem system(o.system);
   constexpr std::uint64_t kNever = UINT64_MAX;
   const std::uint64_t quit_ms = o.quit_after_s ? to_ms(*o.quit_after_s) : kNever;

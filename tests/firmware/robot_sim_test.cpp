@@ -106,8 +106,8 @@ TEST(RobotSim, BadOptionIsOneLineOnStderrAndExit2) {
   }
 }
 
-// --second-link at a path that is not a symlink is not replaced, and the first link is not left
-// behind; the message names the option and the path.
+// --second-link at a path that is not a symlink is not replaced, the first link is not left behind
+// and no pty is announced; the message names the option and the path.
 TEST(RobotSim, SecondLinkOverAFileIsRefusedAndLeavesNoFirstLink) {
   const std::string first = temp_link("e1"), second = temp_link("e2");
   {
@@ -125,6 +125,7 @@ TEST(RobotSim, SecondLinkOverAFileIsRefusedAndLeavesNoFirstLink) {
                    " exists and is not a symlink (not replaced)\n");
   EXPECT_TRUE(fs::is_regular_file(second));
   EXPECT_FALSE(fs::exists(fs::symlink_status(first)));
+  EXPECT_EQ(::read(c.out, text.data(), text.size()), 0) << "a pty was announced";
   fs::remove(second);
   ::close(c.out);
   ::close(c.err);
