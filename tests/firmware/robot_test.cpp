@@ -671,6 +671,26 @@ TEST(RobotApp, TwoRobotsWithDifferentSourcesHaveDifferentBootIdsAndAZeroDrawIsRe
   EXPECT_NE(r1.robot().boot_id(), r2.robot().boot_id());
 }
 
+TEST(RobotApp, ARestartedRobotSaysHelloWithANewBootIdAndOwnsNobody) {
+  ScriptedRandom random(7);
+  host::HostSystemConfig c = config();
+  c.random = &random;
+  host::HostSystem system(c);
+  Station station(system);
+  ASSERT_EQ(system.robot().owner_address(), link::address::kSessionFirst);
+  const std::uint32_t first = system.robot().boot_id();
+  const std::size_t hellos = station.hellos.size();
+  system.restart_robot();
+  EXPECT_NE(system.robot().boot_id(), first);  // the next draw of the same source
+  EXPECT_EQ(random.draws, 2);
+  EXPECT_FALSE(system.robot().owner_address().has_value());
+  station.run_ms(100);
+  ASSERT_EQ(station.hellos.size(), hellos + 1);  // its boot Hello
+  EXPECT_EQ(station.hellos.back().source, kRobot);
+  EXPECT_EQ(station.hellos.back().msg.station_id, 0u);
+  EXPECT_EQ(station.hellos.back().msg.boot_id, system.robot().boot_id());
+}
+
 TEST(HostRandom, GetrandomFillsEveryByte) {
   host::HostRandom random;
   // 4096 bytes: each byte value 0..255 is expected 16 times; a byte left unwritten (0 from the

@@ -1,5 +1,6 @@
 // The Session over the InProcessTransport: the real bridge and robot firmware on the host HAL with
 // a simulated radio and core's robot plant, on the simulator's clock (as fast as possible).
+#include <cstdio>
 #include <functional>
 
 #include <gtest/gtest.h>
@@ -181,6 +182,34 @@ TEST(InProcess, UnplugLongerThanTheFailsafeIsReportedTruthfully) {
   // The robot is at rest (within the plant's noise).
   EXPECT_NEAR(transport.system()->wheel_speeds().left_mps, 0.0, 1e-3);
   EXPECT_NEAR(transport.system()->wheel_speeds().right_mps, 0.0, 1e-3);
+}
+
+TEST(InProcess, ARobotThatRestartsMidRunEndsTheRunWithItsBootIds) {
+  InProcessTransport transport(stepped());
+  Session session(transport);
+  RunProcedure run(session, straight_plan(20.0));
+  Outcome o;
+  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
+    o.ok = ok;
+    o.reason = r;
+  });
+  ASSERT_TRUE(run.begin());
+  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
+  const std::uint64_t t0 = session.now_ms();
+  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 1000; }));
+  const std::uint32_t before = transport.system()->robot().boot_id();
+  transport.system()->restart_robot();  // its boot Hello comes 10 ms later: the restart is seen at once
+  ASSERT_TRUE(step_until(
+      transport, [&] { return o.ok.has_value(); }, 100));
+  EXPECT_FALSE(*o.ok);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "robot restarted (boot id 0x%08x -> 0x%08x)", before,
+                transport.system()->robot().boot_id());
+  EXPECT_EQ(o.reason.toStdString(), expected);
+  // The station takes the restarted robot back.
+  ASSERT_TRUE(step_until(
+      transport, [&] { return session.link_state() == LinkState::kUp; }, 1000));
+  EXPECT_TRUE(transport.system()->robot().owner_address().has_value());
 }
 
 TEST(InProcess, ShortUnplugIsRiddenThrough) {

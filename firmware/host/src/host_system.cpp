@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <deque>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -198,7 +199,8 @@ struct HostSystem::Impl {
         motors(clock, c.motor_fault_at_ms),
         encoders(body),
         bridge(uart, bridge_radio),
-        robot(robot_config(c), robot_radio, motors, encoders, c.random ? *c.random : host_random) {
+        random(c.random ? c.random : &host_random) {
+    robot.emplace(robot_config(c), robot_radio, motors, encoders, *random);
     bridge_radio.connect(robot_radio);
     robot_radio.connect(bridge_radio);
     body.reset(c.initial_pose);
@@ -225,7 +227,7 @@ struct HostSystem::Impl {
 
     bridge.tick_1ms(now);
     body.step(motors.left_radps_, motors.right_radps_, 0.001);
-    robot.tick_1ms(now);
+    robot->tick_1ms(now);
   }
 
   HostSystemConfig config;
@@ -240,9 +242,10 @@ struct HostSystem::Impl {
   core::RobotBody body;
   HostMotorDriver motors;
   HostEncoders encoders;
-  HostRandom host_random;  // the robot's random source unless the config gives one
+  HostRandom host_random;     // the robot's random source unless the config gives one
   bridge::BridgeApp bridge;
-  robot::RobotApp robot;
+  hal::RandomSource* random;  // the robot's: config.random or host_random
+  std::optional<robot::RobotApp> robot;  // emplaced again by restart_robot()
   HostCounters counters;
 };
 
@@ -280,16 +283,16 @@ core::WheelSpeeds HostSystem::wheel_speeds() const {
 }
 
 core::Pose HostSystem::odometry_pose() const {
-  const core::PoseT<float>& p = impl_->robot.odometry_pose();
+  const core::PoseT<float>& p = impl_->robot->odometry_pose();
   return {p.x_m, p.y_m, p.theta_rad};
 }
 
 link::RobotState HostSystem::robot_state() const {
-  return impl_->robot.state();
+  return impl_->robot->state();
 }
 
 const robot::RobotApp& HostSystem::robot() const {
-  return impl_->robot;
+  return *impl_->robot;
 }
 
 HostCounters HostSystem::counters() const {
@@ -302,9 +305,17 @@ HostCounters HostSystem::counters() const {
   c.radio_to_bridge_sent = up.sent;
   c.radio_to_bridge_lost = up.lost;
   c.radio_to_bridge_corrupted = up.corrupted;
-  c.robot_frames_rejected = impl_->robot.counters().frames_rejected;
-  c.robot_frames_malformed = impl_->robot.counters().frames_malformed;
+  c.robot_frames_rejected = impl_->robot->counters().frames_rejected;
+  c.robot_frames_malformed = impl_->robot->counters().frames_malformed;
   return c;
+}
+
+void HostSystem::restart_robot() {
+  // The reset stops the motor drivers' outputs; the wheels coast down in the plant.
+  impl_->motors.set_wheel_speeds(0, 0);
+  impl_->robot.reset();
+  impl_->robot.emplace(robot_config(impl_->config), impl_->robot_radio, impl_->motors, impl_->encoders,
+                       *impl_->random);
 }
 
 void HostSystem::set_radio_faults(const RadioFaults& faults) {

@@ -83,6 +83,10 @@ class HostSystem {
   /// The robot application (its counters, its owner).
   const robot::RobotApp& robot() const;
   HostCounters counters() const;
+  /// Fault knob: the robot's microcontroller resets now. A new RobotApp (a new boot id from the random
+  /// source, unowned, idle, the defaults) on the same radio, encoders and clock; its motor drivers stop.
+  /// The bridge, the radio and the plant go on.
+  void restart_robot();
   /// Changes the radio's fault knobs from now on (e.g. a radio blackout in a test).
   void set_radio_faults(const RadioFaults& faults);
 
