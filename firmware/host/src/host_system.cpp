@@ -242,9 +242,9 @@ struct HostSystem::Impl {
   core::RobotBody body;
   HostMotorDriver motors;
   HostEncoders encoders;
-  HostRandom host_random;     // the robot's random source unless the config gives one
+  HostRandom host_random;  // the robot's random source unless the config gives one
   bridge::BridgeApp bridge;
-  hal::RandomSource* random;  // the robot's: config.random or host_random
+  hal::RandomSource* random;             // the robot's: config.random or host_random
   std::optional<robot::RobotApp> robot;  // emplaced again by restart_robot()
   HostCounters counters;
 };
