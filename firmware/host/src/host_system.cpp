@@ -18,6 +18,7 @@
 #include <array>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -243,7 +244,8 @@ struct HostSystem::Impl {
         body(c.profile, c.seed),
         motors(clock, c.motor_fault_at_ms),
         encoders(body),
-        robot(robot_config(c), robot_radio, motors, encoders, c.random ? *c.random : host_random) {
+        random(c.random ? c.random : &host_random) {
+    robot.emplace(robot_config(c), robot_radio, motors, encoders, *random);
     for (std::size_t i = 0; i < std::max<std::size_t>(c.bridges, 1); ++i) {
       bridges.push_back(std::make_unique<HostBridge>(faults, rng, clock));
       bridges.back()->radio.connect(robot_radio);
@@ -258,7 +260,7 @@ struct HostSystem::Impl {
     for (auto& b : bridges) b->move_bytes(config.serial_baud, counters.uart_rx_overruns);
     for (auto& b : bridges) b->app.tick_1ms(now);
     body.step(motors.left_radps_, motors.right_radps_, 0.001);
-    robot.tick_1ms(now);
+    robot->tick_1ms(now);
   }
 
   HostBridge& bridge(std::size_t i) { return *bridges.at(i); }
@@ -273,7 +275,8 @@ struct HostSystem::Impl {
   HostMotorDriver motors;
   HostEncoders encoders;
   HostRandom host_random;  // the robot's random source unless the config gives one
-  robot::RobotApp robot;
+  hal::RandomSource* random;             // the robot's: config.random or host_random
+  std::optional<robot::RobotApp> robot;  // emplaced again by restart_robot()
   HostCounters counters;
 };
 
@@ -325,16 +328,16 @@ core::WheelSpeeds HostSystem::wheel_speeds() const {
 }
 
 core::Pose HostSystem::odometry_pose() const {
-  const core::PoseT<float>& p = impl_->robot.odometry_pose();
+  const core::PoseT<float>& p = impl_->robot->odometry_pose();
   return {p.x_m, p.y_m, p.theta_rad};
 }
 
 link::RobotState HostSystem::robot_state() const {
-  return impl_->robot.state();
+  return impl_->robot->state();
 }
 
 const robot::RobotApp& HostSystem::robot() const {
-  return impl_->robot;
+  return *impl_->robot;
 }
 
 HostCounters HostSystem::counters() const {
@@ -352,9 +355,17 @@ HostCounters HostSystem::counters() const {
   c.radio_to_bridge_sent = up.sent;
   c.radio_to_bridge_lost = up.lost;
   c.radio_to_bridge_corrupted = up.corrupted;
-  c.robot_frames_rejected = impl_->robot.counters().frames_rejected;
-  c.robot_frames_malformed = impl_->robot.counters().frames_malformed;
+  c.robot_frames_rejected = impl_->robot->counters().frames_rejected;
+  c.robot_frames_malformed = impl_->robot->counters().frames_malformed;
   return c;
+}
+
+void HostSystem::restart_robot() {
+  // The reset stops the motor drivers' outputs; the wheels coast down in the plant.
+  impl_->motors.set_wheel_speeds(0, 0);
+  impl_->robot.reset();
+  impl_->robot.emplace(robot_config(impl_->config), impl_->robot_radio, impl_->motors, impl_->encoders,
+                       *impl_->random);
 }
 
 void HostSystem::set_radio_faults(const RadioFaults& faults) {
