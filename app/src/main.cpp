@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <new>
 #include <string_view>
 
 #include <QApplication>
+#include <QCoreApplication>
 #include <QIcon>
 #include <QTextStream>
 
@@ -32,29 +34,52 @@ struct Command {
   const char* summary;
   int (*run)(const QStringList&);
   void (*add_options)(QCommandLineParser&);
+  /// Whether this invocation draws (plots are QWidgets, the window is one): then the process
+  /// constructs a QApplication (Qt Gui, the platform plugin, fonts); else a QCoreApplication.
+  bool (*draws)(const QStringList&);
 };
+
+bool always_draws(const QStringList& /*arguments*/) {
+  return true;
+}
+bool never_draws(const QStringList& /*arguments*/) {
+  return false;
+}
+/// Draws only with --plots, as the command's own parser reads the arguments. Arguments it
+/// refuses: no drawing (the command reports them).
+template <void (*AddOptions)(QCommandLineParser&)>
+bool draws_with_plots(const QStringList& arguments) {
+  QCommandLineParser parser;
+  AddOptions(parser);
+  try {
+    ts::app::parse_or_throw(parser, arguments);
+  } catch (const ts::app::CliError&) {
+    return false;
+  }
+  return parser.isSet(QStringLiteral("plots"));
+}
 
 const Command kCommands[] = {
     {"simulate", "closed-loop run on a simulated plant (CSV, metrics, plots)", &ts::app::run_simulate,
-     &ts::app::add_simulate_options},
+     &ts::app::add_simulate_options, &draws_with_plots<&ts::app::add_simulate_options>},
     {"check", "validate a trajectory, check its feasibility and the gain design", &ts::app::run_check,
-     &ts::app::add_check_options},
+     &ts::app::add_check_options, &draws_with_plots<&ts::app::add_check_options>},
     {"run", "run a trajectory on the robot (serial port or --simulated): upload, start, telemetry",
-     &ts::app::run_run, &ts::app::add_run_options},
+     &ts::app::run_run, &ts::app::add_run_options, &always_draws},
     {"gui", "the ground-station window (docs/gui.md); also what `trackstation` alone opens on a display",
-     &ts::app::run_gui, &ts::app::add_gui_options},
+     &ts::app::run_gui, &ts::app::add_gui_options, &always_draws},
     {"compare", "several control laws on the same trajectory, plant and scenarios: plots and a metrics table",
-     &ts::app::run_compare, &ts::app::add_compare_options},
+     &ts::app::run_compare, &ts::app::add_compare_options, &always_draws},
     {"sweep", "a grid or random search over a law's gains on all cores: CSV, heat map, best set",
-     &ts::app::run_sweep, &ts::app::add_sweep_options},
+     &ts::app::run_sweep, &ts::app::add_sweep_options, &always_draws},
     {"sweep-merge", "the partial results of sweep --shard K/N joined: the same files as one machine's sweep",
-     &ts::app::run_sweep_merge, &ts::app::add_sweep_merge_options},
+     &ts::app::run_sweep_merge, &ts::app::add_sweep_merge_options, &always_draws},
     {"report", "a run log replayed into plots (PNG, SVG), metrics.json and report.html; --fail-if gates",
-     &ts::app::run_report, &ts::app::add_report_options},
+     &ts::app::run_report, &ts::app::add_report_options, &always_draws},
     {"export", "a run log's telemetry as CSV with the simulate columns", &ts::app::run_export,
-     &ts::app::add_export_options},
+     &ts::app::add_export_options, &never_draws},
     {"replay", "a run log's link frames through the live decoder, headless (--csv, --report)",
-     &ts::app::run_replay, &ts::app::add_replay_options},
+     &ts::app::run_replay, &ts::app::add_replay_options, &always_draws},
 };
 
 const Command* find_command(const QString& name) {
@@ -131,9 +156,17 @@ int main(int argc, char** argv) {
     if (window) qputenv("TS_GUI_NO_DISPLAY", "1");
   }
   g_default_handler = qInstallMessageHandler(&message_handler);
-  QApplication app(argc, argv);
-  QApplication::setApplicationName("trackstation");
-  QApplication::setApplicationVersion(TS_VERSION);
+  // QCoreApplication::arguments() before there is one: the same decoding (Unix: local 8-bit).
+  QStringList raw_args;
+  for (int i = 1; i < argc; ++i) raw_args << QString::fromLocal8Bit(argv[i]);
+  const Command* requested = raw_args.isEmpty() ? nullptr : find_command(raw_args.front());
+  const bool draws = window || (requested != nullptr && requested->draws(raw_args));
+  // The headless commands (help, version, simulate and check without --plots, export) never load
+  // Qt Gui's platform plugin or the fonts.
+  const std::unique_ptr<QCoreApplication> app =
+      draws ? std::make_unique<QApplication>(argc, argv) : std::make_unique<QCoreApplication>(argc, argv);
+  QCoreApplication::setApplicationName("trackstation");
+  QCoreApplication::setApplicationVersion(TS_VERSION);
   if (window) {
     // The desktop entry's id (the shell matches the window to it) and its icon from the icon theme.
     QGuiApplication::setDesktopFileName(QStringLiteral(TS_APP_ID));
@@ -141,7 +174,7 @@ int main(int argc, char** argv) {
   }
   std::setlocale(LC_NUMERIC, "C");  // QCoreApplication set it from the environment
 
-  QStringList args = QApplication::arguments();
+  QStringList args = QCoreApplication::arguments();
   args.removeFirst();
   QTextStream out(stdout);
   if (args.isEmpty() && window) args << QStringLiteral("gui");

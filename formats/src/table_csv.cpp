@@ -1,4 +1,5 @@
 // The sampled CSV table (docs/file-formats.md, "Sampled CSV").
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -17,11 +18,16 @@ constexpr std::string_view kShortHeader = "t,x,y";
 constexpr std::string_view kLongHeader = "t,x,y,dx,dy,ddx,ddy";
 constexpr std::size_t kMinRows = 3;
 
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
+
 std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t\r");
-  return s.substr(first, last - first + 1);
+  std::size_t first = 0;
+  std::size_t last = s.size();
+  while (first < last && is_blank(s[first])) ++first;
+  while (last > first && is_blank(s[last - 1])) --last;
+  return s.substr(first, last - first);
 }
 
 std::vector<std::string_view> split_fields(std::string_view line) {
@@ -43,7 +49,7 @@ std::string where_line(std::size_t line) {
 
 }  // namespace
 
-core::TableCurve parse_table_csv(const std::string& csv_text, const std::string& path) {
+core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& path) {
   static constexpr const char* kNames[] = {"t", "x", "y", "dx", "dy", "ddx", "ddy"};
   std::string_view text = csv_text;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte order mark
@@ -55,6 +61,7 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
   std::size_t line_number = 0;
   std::size_t last_data_line = 0;
 
+  // One pass over the text, the fields of a data row parsed in place: no allocation per row.
   std::size_t begin = 0;
   while (begin <= text.size()) {
     const std::size_t newline = text.find('\n', begin);
@@ -65,10 +72,10 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
     const std::string_view line = trim(raw);
     if (line.empty() || line.front() == '#') continue;
 
-    const std::vector<std::string_view> fields = split_fields(line);
     if (!have_header) {
       std::string normalised;
-      for (std::string_view f : fields) normalised += (normalised.empty() ? "" : ",") + std::string(f);
+      for (std::string_view f : split_fields(line))
+        normalised += (normalised.empty() ? "" : ",") + std::string(f);
       if (normalised == kShortHeader) {
         columns = 3;
       } else if (normalised == kLongHeader) {
@@ -80,35 +87,42 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
             "the header must be 't,x,y' or 't,x,y,dx,dy,ddx,ddy' (got '" + std::string(line) + "')");
       }
       have_header = true;
+      // At most one row per remaining line.
+      const std::string_view rest = begin < text.size() ? text.substr(begin) : std::string_view{};
+      rows.reserve(static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1);
       continue;
     }
 
-    if (fields.size() != columns) {
-      throw FormatError(
-          path, where_line(line_number),
-          "expected " + std::to_string(columns) + " columns, got " + std::to_string(fields.size()));
-    }
+    // A wrong column count is reported before any bad value on the line (as if the line were split
+    // first); the count is only taken on the way to an error.
+    const auto fail = [&](const std::string& message) {
+      const std::size_t got = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+      if (got != columns) {
+        throw FormatError(path, where_line(line_number),
+                          "expected " + std::to_string(columns) + " columns, got " + std::to_string(got));
+      }
+      throw FormatError(path, where_line(line_number), message);
+    };
     double values[7] = {};
+    std::size_t field_begin = 0;
     for (std::size_t c = 0; c < columns; ++c) {
-      const std::string_view f = fields[c];
-      const std::string column = std::string("column '") + kNames[c] + "'";
-      if (f.empty()) throw FormatError(path, where_line(line_number), column + ": empty value");
+      const std::size_t comma = line.find(',', field_begin);
+      const bool last = c + 1 == columns;
+      if ((comma == std::string_view::npos) != last) fail("");  // too few or too many fields
+      const std::string_view f =
+          trim(line.substr(field_begin, last ? std::string_view::npos : comma - field_begin));
+      field_begin = comma + 1;
+
+      const auto column = [&] { return std::string("column '") + kNames[c] + "'"; };
+      if (f.empty()) fail(column() + ": empty value");
       std::string_view digits = f;
       if (digits.front() == '+') digits.remove_prefix(1);
       double v = 0.0;
       const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-      if (ec == std::errc::result_out_of_range) {
-        throw FormatError(path, where_line(line_number),
-                          column + ": '" + std::string(f) + "' is out of range");
-      }
-      if (ec != std::errc() || ptr != digits.data() + digits.size()) {
-        throw FormatError(path, where_line(line_number),
-                          column + ": '" + std::string(f) + "' is not a number");
-      }
-      if (!std::isfinite(v)) {
-        throw FormatError(path, where_line(line_number),
-                          column + ": must be a finite number (got '" + std::string(f) + "')");
-      }
+      if (ec == std::errc::result_out_of_range) fail(column() + ": '" + std::string(f) + "' is out of range");
+      if (ec != std::errc() || ptr != digits.data() + digits.size())
+        fail(column() + ": '" + std::string(f) + "' is not a number");
+      if (!std::isfinite(v)) fail(column() + ": must be a finite number (got '" + std::string(f) + "')");
       values[c] = v;
     }
     if (!rows.empty() && !(values[0] > rows.back().t_s)) {
@@ -139,7 +153,7 @@ core::TableCurve parse_table_csv(const std::string& csv_text, const std::string&
 
 core::TableCurve load_table_csv(const std::string& path) {
   const QByteArray bytes = detail::read_file_bytes(path);
-  return parse_table_csv(bytes.toStdString(), path);
+  return parse_table_csv(std::string_view(bytes.constData(), static_cast<std::size_t>(bytes.size())), path);
 }
 
 }  // namespace ts::formats

@@ -238,6 +238,45 @@ TEST_F(Cli, PlotsWritesThreePngs) {
   }
 }
 
+/// Runs trackstation with a platform plugin that does not exist: a process that constructs a
+/// QApplication (Qt Gui) cannot start, one that does not never notices.
+Result run_without_platform(const QStringList& args) {
+  QProcess p;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("ts-no-such-platform"));
+  p.setProcessEnvironment(env);
+  p.start(QStringLiteral(TS_TRACKSTATION_EXE), args);
+  Result r;
+  if (!p.waitForFinished(120000)) return r;
+  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromUtf8(p.readAllStandardOutput());
+  r.err = QString::fromUtf8(p.readAllStandardError());
+  return r;
+}
+
+TEST_F(Cli, HeadlessCommandsStartNoGuiApplication) {
+  // What draws needs the platform: the plots are QWidgets.
+  Result r = run_without_platform({"simulate", paper_square(), "--quiet", "--plots", path("plots")});
+  EXPECT_NE(r.code, 0) << "a QApplication started without its platform plugin";
+  // What does not draw never loads it.
+  r = run_without_platform(
+      {"simulate", paper_square(), "--quiet", "--csv", path("o.csv"), "--metrics", path("m.json")});
+  EXPECT_EQ(r.code, 0) << r.err.toStdString();
+  EXPECT_TRUE(QFileInfo::exists(path("o.csv")));
+  EXPECT_TRUE(QFileInfo::exists(path("m.json")));
+  r = run_without_platform({"check", paper_square()});
+  EXPECT_EQ(r.code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.contains("feasible"));
+  r = run_without_platform({"help", "compare"});
+  EXPECT_EQ(r.code, 0) << r.err.toStdString();
+  EXPECT_TRUE(r.out.startsWith("Usage: trackstation compare")) << r.out.toStdString();
+  r = run_without_platform({"--version"});
+  EXPECT_EQ(r.code, 0) << r.err.toStdString();
+  r = run_without_platform({"simulate", paper_square(), "--bogus"});
+  EXPECT_EQ(r.code, 2) << r.err.toStdString();
+  EXPECT_EQ(r.err.count('\n'), 1) << r.err.toStdString();
+}
+
 TEST_F(Cli, OptionsAreHonoured) {
   // Scheduled gains, Euler, explicit Ts and initial pose: the CSV shows them.
   Result r = run({"simulate", paper_square(), "--quiet", "--gains", "scheduled:0.2,30", "--integrator",

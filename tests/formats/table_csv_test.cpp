@@ -76,6 +76,56 @@ TEST(TableCsvErrors, Rows) {
   EXPECT_ERROR_AT(error_of("t,x,y,dx,dy,ddx,ddy\n0,0,0,1,0,0\n"), "line 2", "expected 7 columns, got 6");
 }
 
+TEST(TableCsvErrors, ColumnCountComesBeforeABadValue) {
+  // The line is judged by its column count first, whichever field holds the bad value.
+  const std::string h = "t,x,y\n0,0,0\n";
+  EXPECT_ERROR_AT(error_of(h + "1,abc,0,0\n"), "line 3", "expected 3 columns, got 4");
+  EXPECT_ERROR_AT(error_of(h + "1,,\n"), "line 3", "column 'x': empty value");
+  EXPECT_ERROR_AT(error_of(h + "zz\n"), "line 3", "expected 3 columns, got 1");
+  EXPECT_ERROR_AT(error_of(h + "zz,1,2,\n"), "line 3", "expected 3 columns, got 4");
+  EXPECT_ERROR_AT(error_of(h + "1, 2 ,x y\n"), "line 3", "column 'y': 'x y' is not a number");
+  EXPECT_ERROR_AT(error_of(h + "1,2,3 4\n"), "line 3", "column 'y': '3 4' is not a number");
+}
+
+/// A long table with comments, blank lines and CRLF ends, row k at t = k / 8 (exact in binary).
+std::string long_table(std::size_t rows, std::size_t bad_row, const std::string& bad_value) {
+  std::string csv = "# generated\r\nt,x,y,dx,dy,ddx,ddy\r\n";
+  for (std::size_t k = 0; k < rows; ++k) {
+    if (k % 1000 == 999) csv += "# every thousandth row a comment\r\n\r\n";
+    char line[200];
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,1,-2.5e-3,+0,0\r\n", static_cast<double>(k) / 8.0,
+                  std::sin(0.001 * static_cast<double>(k)), -1.0 / (1.0 + static_cast<double>(k)));
+    std::string text = line;
+    if (k == bad_row) text.replace(text.find(",1,"), 3, "," + bad_value + ",");
+    csv += text;
+  }
+  return csv;
+}
+
+TEST(TableCsv, LongTableIsReadExactly) {
+  const core::TableCurve c = parse_table_csv(long_table(20000, 20000, ""), kFile);
+  EXPECT_EQ(c.t_end_s(), 19999.0 / 8.0);
+  for (std::size_t k : {0u, 1u, 998u, 999u, 1000u, 12345u, 19999u}) {
+    const double t = static_cast<double>(k) / 8.0;
+    const core::CurvePoint p = c.evaluate(t);
+    EXPECT_EQ(p.x_m, std::sin(0.001 * static_cast<double>(k))) << k;  // %.17g round-trips
+    EXPECT_EQ(p.y_m, -1.0 / (1.0 + static_cast<double>(k))) << k;
+    EXPECT_EQ(p.dy_mps, -2.5e-3) << k;
+  }
+}
+
+TEST(TableCsvErrors, BadValueDeepInALongTableNamesItsLine) {
+  // Row k sits on line 3 + k + 2 * (comment blocks before it).
+  const std::size_t k = 15678;
+  const std::size_t line = 3 + k + 2 * ((k + 1) / 1000);
+  EXPECT_ERROR_AT(error_of(long_table(20000, k, "1.0.0")), "line " + std::to_string(line),
+                  "column 'dx': '1.0.0' is not a number");
+  EXPECT_ERROR_AT(error_of(long_table(20000, k, "1e400")), "line " + std::to_string(line),
+                  "column 'dx': '1e400' is out of range");
+  EXPECT_ERROR_AT(error_of(long_table(20000, k, "1,2")), "line " + std::to_string(line),
+                  "expected 7 columns, got 8");
+}
+
 TEST(TableCsvErrors, TooFewRows) {
   EXPECT_ERROR_AT(error_of("t,x,y\n"), "", "the table has 0 data rows, at least 3 are needed");
   EXPECT_ERROR_AT(error_of("t,x,y\n0,0,0\n1,1,1\n# end\n"), "line 3",

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "trackstation/core/trajectory.hpp"
 #include "trackstation/formats/errors.hpp"
@@ -44,7 +45,7 @@ TrajectoryFile sample_trajectory_document(const TrajectoryDocument& document, co
 /// Reads the sampled CSV form: header "t,x,y" with optional "dx,dy,ddx,ddy" (all four or none),
 /// '#' comment lines and blank lines ignored. Throws FormatError naming the line.
 core::TableCurve load_table_csv(const std::string& path);
-core::TableCurve parse_table_csv(const std::string& csv_text, const std::string& path);
+core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& path);
 
 /// A trajectory straight from a CSV table (the --reference option): forward driving, start at t=0,
 /// named after the file's base name. Throws FormatError (also for a non-positive sample time).
