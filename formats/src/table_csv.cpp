@@ -43,6 +43,20 @@ std::vector<std::string_view> split_fields(std::string_view line) {
   return fields;
 }
 
+/// Why a field is not a value: empty, not a number, out of range or not finite.
+std::string field_message(std::string_view f, const char* name) {
+  const std::string column = std::string("column '") + name + "'";
+  if (f.empty()) return column + ": empty value";
+  std::string_view digits = f;
+  if (digits.front() == '+') digits.remove_prefix(1);
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec == std::errc::result_out_of_range) return column + ": '" + std::string(f) + "' is out of range";
+  if (ec != std::errc() || ptr != digits.data() + digits.size())
+    return column + ": '" + std::string(f) + "' is not a number";
+  return column + ": must be a finite number (got '" + std::string(f) + "')";
+}
+
 std::string where_line(std::size_t line) {
   return "line " + std::to_string(line);
 }
@@ -88,8 +102,11 @@ core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& p
       }
       have_header = true;
       // At most one row per remaining line.
-      const std::string_view rest = begin < text.size() ? text.substr(begin) : std::string_view{};
-      rows.reserve(static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1);
+      std::size_t remaining_lines = 1;
+      for (std::size_t at = text.find('\n', begin); at != std::string_view::npos;
+           at = text.find('\n', at + 1))
+        ++remaining_lines;
+      rows.reserve(remaining_lines);
       continue;
     }
 
@@ -103,27 +120,28 @@ core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& p
       }
       throw FormatError(path, where_line(line_number), message);
     };
+    // Each field: blanks, an optional '+', what from_chars reads, blanks, then ',' or the line's end.
+    // Anything else goes the slow way, to the message that names it.
     double values[7] = {};
-    std::size_t field_begin = 0;
+    const char* p = line.data();
+    const char* const end = line.data() + line.size();
     for (std::size_t c = 0; c < columns; ++c) {
-      const std::size_t comma = line.find(',', field_begin);
-      const bool last = c + 1 == columns;
-      if ((comma == std::string_view::npos) != last) fail("");  // too few or too many fields
-      const std::string_view f =
-          trim(line.substr(field_begin, last ? std::string_view::npos : comma - field_begin));
-      field_begin = comma + 1;
-
-      const auto column = [&] { return std::string("column '") + kNames[c] + "'"; };
-      if (f.empty()) fail(column() + ": empty value");
-      std::string_view digits = f;
-      if (digits.front() == '+') digits.remove_prefix(1);
+      const char* const field = p;
+      while (p < end && is_blank(*p)) ++p;
+      if (p < end && *p == '+') ++p;
       double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-      if (ec == std::errc::result_out_of_range) fail(column() + ": '" + std::string(f) + "' is out of range");
-      if (ec != std::errc() || ptr != digits.data() + digits.size())
-        fail(column() + ": '" + std::string(f) + "' is not a number");
-      if (!std::isfinite(v)) fail(column() + ": must be a finite number (got '" + std::string(f) + "')");
+      const auto [ptr, ec] = std::from_chars(p, end, v);
+      const char* q = ptr;
+      while (q < end && is_blank(*q)) ++q;
+      const bool last = c + 1 == columns;
+      if (ec != std::errc() || (q != end && *q != ',') || !std::isfinite(v)) {
+        const char* field_end = std::find(field, end, ',');
+        fail(field_message(trim(std::string_view(field, static_cast<std::size_t>(field_end - field))),
+                           kNames[c]));
+      }
+      if (last != (q == end)) fail("");  // too few or too many fields
       values[c] = v;
+      p = q + 1;
     }
     if (!rows.empty() && !(values[0] > rows.back().t_s)) {
       throw FormatError(path, where_line(line_number),
