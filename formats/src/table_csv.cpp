@@ -7,6 +7,8 @@
 #include <string_view>
 #include <vector>
 
+#include <QFile>
+
 #include "trackstation/formats/json_reader.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
 
@@ -170,6 +172,15 @@ core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& p
 }
 
 core::TableCurve load_table_csv(const std::string& path) {
+  // The bytes mapped where the page cache holds them: no copy into fresh memory, whose page faults
+  // cost more than the parse. What cannot be mapped (an empty file, a pipe) is read.
+  QFile file(QString::fromStdString(path));
+  if (file.open(QIODevice::ReadOnly) && file.size() > 0) {
+    if (const uchar* data = file.map(0, file.size()); data != nullptr) {
+      return parse_table_csv(
+          std::string_view(reinterpret_cast<const char*>(data), static_cast<std::size_t>(file.size())), path);
+    }
+  }
   const QByteArray bytes = detail::read_file_bytes(path);
   return parse_table_csv(std::string_view(bytes.constData(), static_cast<std::size_t>(bytes.size())), path);
 }

@@ -140,6 +140,23 @@ TEST(TableCsvErrors, FileNotFound) {
   EXPECT_ERROR_AT(e2, "", "cannot open file");
 }
 
+TEST(TableCsv, LoadedFromAFile) {
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const std::string good = test::write_file(dir, "good.csv", "t,x,y\n0,0,0\n1,0.5,0\n2,1,0.25\n");
+  const core::TableCurve c = load_table_csv(good);
+  EXPECT_EQ(c.t_end_s(), 2.0);
+  EXPECT_EQ(c.evaluate(2.0).y_m, 0.25);
+  // Errors name the file and the line, mapped or read.
+  const std::string bad = test::write_file(dir, "bad.csv", "t,x,y\n0,0,0\n1,0.5,0\n2,1,0.2.5\n");
+  const auto e = expect_format_error([&] { load_table_csv(bad); });
+  EXPECT_EQ(e.file(), bad);
+  EXPECT_ERROR_AT(e, "line 4", "column 'y': '0.2.5' is not a number");
+  const std::string empty = test::write_file(dir, "empty.csv", "");
+  EXPECT_ERROR_AT(expect_format_error([&] { load_table_csv(empty); }), "", "no header line");
+  EXPECT_ERROR_AT(expect_format_error([&] { load_table_csv(dir.path().toStdString()); }), "", "cannot");
+}
+
 TEST(TableCsv, TrajectoryFromTableCsv) {
   QTemporaryDir dir;
   ASSERT_TRUE(dir.isValid());
