@@ -195,6 +195,9 @@ Options parse(const QStringList& arguments) {
     if (o.failsafe_wall_ms == 0) throw BadOption{"--failsafe-ms: expected an integer > 0, got '0'"};
   }
   o.system.failsafe_timeout_ms = failsafe_sim_ms(o.failsafe_wall_ms, o.speed);
+  // The owner's release time is wall time too: a station heartbeating at its own (wall) rate keeps its
+  // robot at any --speed.
+  o.system.owner_release_ms = failsafe_sim_ms(ts::firmware::robot::kOwnerReleaseMs, o.speed);
   if (p.isSet("baud")) {
     o.system.serial_baud = static_cast<std::uint32_t>(unsigned_integer("baud", p.value("baud"), 100000000));
     if (o.system.serial_baud < 300)

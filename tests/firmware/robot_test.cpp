@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <span>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "trackstation/core/trajectory.hpp"
 #include "trackstation/firmware/hal/random.hpp"
 #include "trackstation/firmware/host_random.hpp"
+#include "trackstation/link/wire.hpp"
 
 namespace ts::firmware {
 namespace {
@@ -790,6 +792,78 @@ TEST(RobotApp, AnEmergencyStopFromAnyStationStopsTheRun) {
   owner.send_raw(link::MessageType::kEmergencyStop, {}, 0x07);
   ASSERT_TRUE(owner.run_until([&] { return owner.last_state() == link::RobotState::kAborted; }, 300));
   EXPECT_EQ(owner.statuses.back().msg.faults, link::fault::kEmergencyStop);
+}
+
+TEST(RobotApp, AnEmergencyStopFromAnotherStationIsConfirmedToItAndToTheOwner) {
+  host::HostSystem system(config());
+  Station owner(system);
+  const auto samples = wire_samples(paper_square());
+  load_and_start(owner, samples);
+  owner.run_ms(500);
+  // The station that saw the danger does not own the robot: without its own Status it could not tell
+  // whether the robot stopped (it drops what is addressed to the owner).
+  const auto& log = owner.addressed_statuses;
+  std::size_t before = log.size();
+  owner.send_raw(link::MessageType::kEmergencyStop, {}, 0x07);
+  ASSERT_TRUE(owner.run_until([&] { return owner.last_state() == link::RobotState::kAborted; }, 300));
+  owner.run_ms(50);
+  ASSERT_EQ(log.size(), before + 2);
+  const link::Status aborted{link::RobotState::kAborted, link::fault::kEmergencyStop};
+  EXPECT_EQ(log[before], std::make_pair(owner.source(), aborted));
+  EXPECT_EQ(log[before + 1], std::make_pair(std::uint8_t{0x07}, aborted));
+  // Not running (aborted, at rest): a second one is answered at once, to both again.
+  owner.run_ms(3000);
+  before = log.size();
+  owner.send_raw(link::MessageType::kEmergencyStop, {}, 0x07);
+  owner.run_ms(50);
+  ASSERT_EQ(log.size(), before + 2);
+  EXPECT_EQ(log[before], std::make_pair(owner.source(), aborted));
+  EXPECT_EQ(log[before + 1], std::make_pair(std::uint8_t{0x07}, aborted));
+  // The owner's own EmergencyStop is answered once, to it.
+  owner.send(link::EmergencyStop{});
+  owner.run_ms(50);
+  ASSERT_EQ(log.size(), before + 3);
+  EXPECT_EQ(log[before + 2], std::make_pair(owner.source(), aborted));
+}
+
+TEST(RobotApp, AStartRunWithANonFinitePoseIsRefusedAsInvalid) {
+  host::HostSystem system(config());
+  Station station(system);
+  const auto samples = wire_samples(paper_square());
+  ASSERT_TRUE(station.upload(samples, 100, 1));
+  station.run_ms(50);
+  ASSERT_EQ(system.robot_state(), link::RobotState::kLoaded);
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    // The 16 bytes of a StartRun for the held hash, with a non-finite x (the decoder refuses it).
+    std::array<std::uint8_t, 16> payload{};
+    link::WireWriter w(payload);
+    w.u32(link::trajectory_hash(100, samples));
+    w.f32(bad);
+    w.f32(-0.5f);
+    w.f32(0.0f);
+    const std::size_t statuses = station.statuses.size();
+    const std::uint64_t malformed = system.counters().robot_frames_malformed;
+    station.send_raw(link::MessageType::kStart, payload);
+    station.run_ms(50);
+    ASSERT_EQ(station.statuses.size(), statuses + 1);
+    EXPECT_EQ(station.statuses.back().msg.state, link::RobotState::kLoaded);
+    EXPECT_EQ(station.statuses.back().msg.faults, link::fault::kInvalidParameters);
+    EXPECT_EQ(system.counters().robot_frames_malformed, malformed + 1);
+  }
+  EXPECT_EQ(system.robot_state(), link::RobotState::kLoaded);
+}
+
+TEST(RobotApp, TheOwnerReleaseTimeIsConfigurable) {
+  host::HostSystemConfig c = config();
+  c.owner_release_ms = 20000;  // robot-sim's at --speed 6.67: 3 s of wall time
+  host::HostSystem system(c);
+  Station owner(system);
+  owner.heartbeats = false;
+  owner.run_ms(firmware::robot::kOwnerReleaseMs + 500);
+  EXPECT_TRUE(system.robot().owner_address().has_value());  // the built-in 3 s would have freed it
+  const std::uint32_t t0 = system.now_ms();
+  ASSERT_TRUE(owner.run_until([&] { return !system.robot().owner_address().has_value(); }, 20000));
+  EXPECT_LE(system.now_ms() - t0 + firmware::robot::kOwnerReleaseMs + 500, 20000u + 10u);
 }
 
 TEST(RobotApp, AnOwnersSilenceFreesAnIdleRobotAfterTheReleaseTime) {

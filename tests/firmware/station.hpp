@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "trackstation/core/trajectory.hpp"
@@ -143,6 +144,8 @@ class Station {
   std::vector<Timed<link::Hello>> hellos;
   std::vector<Timed<link::Heartbeat>> robot_heartbeats;
   std::vector<Timed<link::Status>> statuses;
+  /// Every Status with its destination address, in order (not cleared with `statuses`).
+  std::vector<std::pair<std::uint8_t, link::Status>> addressed_statuses;
   std::vector<Timed<link::Parameters>> parameters;
   std::vector<Timed<link::LinkStats>> link_stats;
   std::vector<Timed<link::UploadResult>> upload_results;
@@ -167,7 +170,10 @@ class Station {
       }
     }
     if (auto m = link::decode_message<link::Heartbeat>(f)) robot_heartbeats.push_back({now, src, *m});
-    if (auto m = link::decode_message<link::Status>(f)) statuses.push_back({now, src, *m});
+    if (auto m = link::decode_message<link::Status>(f)) {
+      statuses.push_back({now, src, *m});
+      addressed_statuses.push_back({f.header.destination, *m});
+    }
     if (auto m = link::decode_message<link::Parameters>(f)) parameters.push_back({now, src, *m});
     if (auto m = link::decode_message<link::LinkStats>(f)) link_stats.push_back({now, src, *m});
     if (auto m = link::decode_message<link::UploadAck>(f)) {

@@ -191,6 +191,7 @@ robot::RobotConfig robot_config(const HostSystemConfig& c) {
   r.max_wheel_speed_mps = static_cast<float>(c.profile.limits.max_wheel_speed_mps);
   r.max_wheel_accel_mps2 = static_cast<float>(c.profile.limits.max_wheel_accel_mps2);
   r.failsafe_timeout_ms = c.failsafe_timeout_ms;
+  r.owner_release_ms = c.owner_release_ms;
   r.robot_id = c.robot_id;
   r.default_sample_time_ms = c.sample_time_ms;
   return r;
@@ -274,7 +275,7 @@ struct HostSystem::Impl {
   core::RobotBody body;
   HostMotorDriver motors;
   HostEncoders encoders;
-  HostRandom host_random;  // the robot's random source unless the config gives one
+  HostRandom host_random;                // the robot's random source unless the config gives one
   hal::RandomSource* random;             // the robot's: config.random or host_random
   std::optional<robot::RobotApp> robot;  // emplaced again by restart_robot()
   HostCounters counters;

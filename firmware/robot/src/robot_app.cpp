@@ -153,6 +153,12 @@ void RobotApp::report_status(std::uint16_t extra_faults) {
   send(link::Status{state_, static_cast<std::uint16_t>(faults_ | extra_faults)}, station_address());
 }
 
+void RobotApp::confirm_emergency_stop() {
+  if (estop_requester_ && *estop_requester_ != station_address())
+    send(link::Status{state_, faults_}, *estop_requester_);
+  estop_requester_.reset();
+}
+
 void RobotApp::set_setpoints(float left_radps, float right_radps) {
   setpoint_left_ = left_radps;
   setpoint_right_ = right_radps;
@@ -193,7 +199,9 @@ void RobotApp::tick_1ms(std::uint32_t now_ms) {
   if (motor_fault || estop_pending_ || (state_ == link::RobotState::kRunning && heartbeat_.expired(now_ms)))
     check_safety(now_ms, motor_fault);
   if (ramping_) ramp_step();
-  if (owner_id_ != 0 && now_ms - owner_heard_ms_ >= config_.failsafe_timeout_ms) check_owner(now_ms);
+  if (owner_id_ != 0 &&
+      now_ms - owner_heard_ms_ >= std::min(config_.failsafe_timeout_ms, config_.owner_release_ms))
+    check_owner(now_ms);
 
   if ((state_ == link::RobotState::kRunning || stopping_) &&
       static_cast<std::int32_t>(now_ms - next_sample_ms_) >= 0) {
@@ -250,8 +258,12 @@ void RobotApp::check_safety(std::uint32_t now_ms, bool motor_fault) {
     set_setpoints(0, 0);
     ramping_ = false;
     if (stopping_) stop_flags_ = link::telemetry_flag::kEmergencyStop;
-    if (state_ != link::RobotState::kFault)
+    if (state_ != link::RobotState::kFault) {
       transition(link::RobotState::kAborted, link::fault::kEmergencyStop);
+    } else {
+      report_status(0);  // already at rest with the motors off: the fault stays, and says so
+    }
+    confirm_emergency_stop();
   }
 }
 
@@ -337,6 +349,11 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
     case link::MessageType::kStart:
       if (const auto start = link::decode_message<link::StartRun>(frame)) {
         on_start(*start, now_ms);
+      } else if (frame.payload.size() == link::StartRun::kPayloadSize) {
+        // A start pose that is not finite (NaN, inf): refused as invalid, like such a SetParameters,
+        // so that the station learns it at once instead of after its retries.
+        ++counters_.frames_malformed;
+        report_status(link::fault::kInvalidParameters);
       } else {
         malformed = true;
       }
@@ -354,6 +371,7 @@ void RobotApp::on_frame(const link::FrameView& frame, std::uint32_t now_ms) {
     case link::MessageType::kEmergencyStop:
       if (link::decode_message<link::EmergencyStop>(frame)) {
         estop_pending_ = true;  // acts at the next control sample (at once when not running)
+        if (!from_owner) estop_requester_ = from;
       } else {
         malformed = true;
       }
@@ -439,7 +457,7 @@ void RobotApp::on_hello(const link::Hello& hello, std::uint8_t from, std::uint32
 void RobotApp::check_owner(std::uint32_t now_ms) {
   if (state_ == link::RobotState::kRunning || stopping_) return;  // the failsafe acts first
   const bool failsafe_stopped = (faults_ & link::fault::kHeartbeatTimeout) != 0 && !ramping_;
-  if (failsafe_stopped || now_ms - owner_heard_ms_ >= kOwnerReleaseMs) owner_id_ = 0;
+  if (failsafe_stopped || now_ms - owner_heard_ms_ >= config_.owner_release_ms) owner_id_ = 0;
 }
 
 void RobotApp::on_start(const link::StartRun& start, std::uint32_t now_ms) {
@@ -534,6 +552,7 @@ void RobotApp::control_sample() {
     send_telemetry(t);
     ++sample_index_;
     transition(link::RobotState::kAborted, link::fault::kEmergencyStop);
+    confirm_emergency_stop();
     return;
   }
 

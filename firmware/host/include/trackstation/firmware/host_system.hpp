@@ -37,6 +37,8 @@ struct HostSystemConfig {
   std::uint64_t seed = 1;      ///< plant noise and radio faults
   RadioFaults radio;
   std::uint32_t failsafe_timeout_ms = 500;
+  /// The owner's silence that frees a robot not running (RobotConfig::owner_release_ms).
+  std::uint32_t owner_release_ms = robot::kOwnerReleaseMs;
   core::Pose initial_pose;             ///< where the simulated robot really stands at start
   std::uint8_t robot_id = 0;           ///< robot N: address 0x10 + N
   std::uint32_t serial_baud = 115200;  ///< the bridge's UART rate, modelled in simulated time

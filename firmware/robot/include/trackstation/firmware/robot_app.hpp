@@ -57,7 +57,10 @@ struct RobotConfig {
   float max_wheel_speed_mps = 0.6f;         ///< the motor driver's rim speed limit
   float max_wheel_accel_mps2 = 1.0f;        ///< the motor driver's rim acceleration limit
   std::uint32_t failsafe_timeout_ms = 500;  ///< heartbeat timeout
-  std::uint8_t robot_id = 0;                ///< address 0x10 + robot_id
+  /// The owner's silence that frees a robot not running (kOwnerReleaseMs; a simulator running faster
+  /// than real time shortens it, as it does the failsafe, so that it stays the same in wall time).
+  std::uint32_t owner_release_ms = kOwnerReleaseMs;
+  std::uint8_t robot_id = 0;  ///< address 0x10 + robot_id
   std::uint16_t default_sample_time_ms = 100;
 };
 
@@ -129,6 +132,8 @@ class RobotApp {
   void send_telemetry(const link::TelemetrySample& sample);
   void transition(link::RobotState next, std::uint16_t faults);
   void report_status(std::uint16_t extra_faults);
+  /// The emergency stop's outcome (the Status now in force) to its requester, when not the owner.
+  void confirm_emergency_stop();
   void send_hello(std::uint8_t destination, std::uint32_t station_id = 0, std::uint8_t session_address = 0);
   void set_setpoints(float left_radps, float right_radps);
   /// Starts the ramp of the setpoints to rest within the acceleration limit.
@@ -175,6 +180,9 @@ class RobotApp {
   std::uint32_t sample_index_ = 0;
   std::uint32_t sample_time_ms_ = 100;  // Ts of the current run
   bool estop_pending_ = false;
+  /// Who asked for the pending emergency stop when it was not the owner: it is told the outcome too
+  /// (the owner always is), since whoever sees the danger may not own the robot.
+  std::optional<std::uint8_t> estop_requester_;
   bool stopping_ = false;        // after an abort: telemetry continues until at rest
   bool ramping_ = false;         // setpoints ramping to zero
   std::uint8_t stop_flags_ = 0;  // telemetry flags while stopping (failsafe, emergency stop)
