@@ -31,18 +31,31 @@ void WheelDrive::reset() {
   speed_radps_ = angle_rad_ = integral_ = filtered_speed_radps_ = prev_error_ = 0.0;
   voltage_v_ = limited_setpoint_radps_ = 0.0;
   last_count_ = 0;
+  count_ = count_of_angle();
   saturated_ = accel_limited_ = false;
 }
 
-std::int64_t WheelDrive::encoder_count() const {
+std::int64_t WheelDrive::count_of_angle() const {
   return static_cast<std::int64_t>(std::floor(angle_rad_ / (2.0 * std::numbers::pi) * counts_per_wheel_rev_));
 }
 
+void WheelDrive::set_step_constants(double dt_s) {
+  StepConstants& c = constants_;
+  c.dt_s = dt_s;
+  c.max_speed_radps = limits_.max_wheel_speed_mps / wheel_radius_m_;
+  c.max_delta_radps = limits_.max_wheel_accel_mps2 / wheel_radius_m_ * dt_s;
+  const double tau_f = driver_.speed_filter_time_constant_s;
+  c.filter_alpha = tau_f > 0.0 ? 1.0 - std::exp(-dt_s / tau_f) : 1.0;
+  c.motor_decay = std::exp(-dt_s / driver_.motor_time_constant_s);
+}
+
 void WheelDrive::step(double setpoint_radps, double dt_s) {
+  if (dt_s != constants_.dt_s) set_step_constants(dt_s);
+  const StepConstants& c = constants_;
   saturated_ = false;
   // Setpoint limits: wheel speed, then wheel acceleration (a ramp).
-  const double max_speed = limits_.max_wheel_speed_mps / wheel_radius_m_;
-  const double max_delta = limits_.max_wheel_accel_mps2 / wheel_radius_m_ * dt_s;
+  const double max_speed = c.max_speed_radps;
+  const double max_delta = c.max_delta_radps;
   double target = std::clamp(setpoint_radps, -max_speed, max_speed);
   if (target != setpoint_radps) saturated_ = true;
   const double delta = target - limited_setpoint_radps_;
@@ -51,25 +64,23 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
   limited_setpoint_radps_ = target;
 
   // Speed estimate from the encoder: count difference over the period, first-order low-pass.
-  const std::int64_t count = encoder_count();
+  const std::int64_t count = count_;
   const double raw =
       static_cast<double>(count - last_count_) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
   last_count_ = count;
-  const double tau_f = driver_.speed_filter_time_constant_s;
-  const double alpha = tau_f > 0.0 ? 1.0 - std::exp(-dt_s / tau_f) : 1.0;
-  filtered_speed_radps_ += alpha * (raw - filtered_speed_radps_);
+  filtered_speed_radps_ += c.filter_alpha * (raw - filtered_speed_radps_);
 
-  // PID with clamping anti-windup.
+  // PID with clamping anti-windup (the derivative term only with a derivative gain: kd 0 adds 0).
   const double error = limited_setpoint_radps_ - filtered_speed_radps_;
-  const double derivative = (error - prev_error_) / dt_s;
+  const double kd = driver_.kd_v_s_per_rad;
+  const double d_term = kd != 0.0 ? kd * ((error - prev_error_) / dt_s) : 0.0;
   prev_error_ = error;
   const double integral_next = integral_ + driver_.ki_v_per_rad * error * dt_s;
-  double u = driver_.kp_v_per_radps * error + integral_next + driver_.kd_v_s_per_rad * derivative;
+  double u = driver_.kp_v_per_radps * error + integral_next + d_term;
   if (std::abs(u) > driver_.supply_v) {
     saturated_ = true;
     if ((u > 0) != (error > 0)) integral_ = integral_next;  // integrating pulls out of saturation
-    u = std::clamp(driver_.kp_v_per_radps * error + integral_ + driver_.kd_v_s_per_rad * derivative,
-                   -driver_.supply_v, driver_.supply_v);
+    u = std::clamp(driver_.kp_v_per_radps * error + integral_ + d_term, -driver_.supply_v, driver_.supply_v);
   } else {
     integral_ = integral_next;
   }
@@ -78,9 +89,10 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
   // Motor: tau dw/dt = -w + K u, integrated exactly over dt with u held.
   const double tau = driver_.motor_time_constant_s;
   const double w_inf = driver_.motor_gain_radps_per_v * u;
-  const double decay = std::exp(-dt_s / tau);
+  const double decay = c.motor_decay;
   angle_rad_ += w_inf * dt_s + (speed_radps_ - w_inf) * tau * (1.0 - decay);
   speed_radps_ = w_inf + (speed_radps_ - w_inf) * decay;
+  count_ = count_of_angle();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -104,7 +116,7 @@ void RobotBody::reset(const Pose& pose) {
   noise_.reset();
   left_.reset();
   right_.reset();
-  truth_ = pose;
+  truth_.reset(pose);
   left_reading_ = right_reading_ = 0;
   time_s_ = 0.0;
   saturated_ = false;
@@ -123,7 +135,7 @@ void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, do
   const double slip_left = slipping ? std::min(1.0, d.wheel_slip_fraction + d.wheel_slip_left_extra) : 0.0;
   const double dl = (left_.angle_rad() - left_angle0) * g.wheel_radius_m * (1.0 - slip_left);
   const double dr = (right_.angle_rad() - right_angle0) * g.wheel_radius_m * (1.0 - slip);
-  truth_ = integrate_exact(truth_, BodyVelocity{(dl + dr) / 2.0, (dr - dl) / g.wheel_base_m}, 1.0);
+  truth_.advance((dl + dr) / 2.0, (dr - dl) / g.wheel_base_m);
   // The encoders, read at the inner rate (the encoder task of the firmware).
   left_reading_ = encoder_reading(left_);
   right_reading_ = encoder_reading(right_);

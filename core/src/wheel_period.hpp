@@ -23,7 +23,7 @@ struct WheelPeriod {
 /// dt_s split into round(dt_s * inner_rate_hz) inner steps (at least one); before each,
 /// setpoints_radps(step_dt) gives the setpoints for it.
 template <typename Setpoints>
-WheelPeriod step_wheel_period(RobotBody& body, Odometry& odometry, double inner_rate_hz, double dt_s,
+WheelPeriod step_wheel_period(RobotBody& body, ArcOdometry& odometry, double inner_rate_hz, double dt_s,
                               Setpoints&& setpoints_radps) {
   const double inner_dt = 1.0 / inner_rate_hz;
   const int steps = std::max(1, static_cast<int>(std::lround(dt_s / inner_dt)));

@@ -5,6 +5,7 @@ add_executable(ts_core_tests
   gain_design_test.cpp
   plant_test.cpp
   odometry_test.cpp
+  arc_pose_test.cpp
   closed_loop_test.cpp
   feasibility_test.cpp
   metrics_test.cpp

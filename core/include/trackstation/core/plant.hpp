@@ -5,8 +5,10 @@
 // Thread: one thread at a time. advance() does not allocate. Time is an argument.
 
 #include <cstdint>
+#include <limits>
 #include <random>
 
+#include "trackstation/core/arc_pose.hpp"
 #include "trackstation/core/kinematics.hpp"
 #include "trackstation/core/odometry.hpp"
 #include "trackstation/core/robot_profile.hpp"
@@ -73,16 +75,26 @@ class WheelDrive {
   /// The setpoint was rate-limited by the acceleration limit in the last step.
   bool accel_limited() const { return accel_limited_; }
   /// Encoder count (integer, from the true wheel angle).
-  std::int64_t encoder_count() const;
+  std::int64_t encoder_count() const { return count_; }
 
  private:
+  /// What step() needs of dt_s that does not change while dt_s does not (limits and decays).
+  struct StepConstants {
+    double dt_s{std::numeric_limits<double>::quiet_NaN()};  // NaN: not yet computed
+    double max_speed_radps{0}, max_delta_radps{0}, filter_alpha{0}, motor_decay{0};
+  };
+  void set_step_constants(double dt_s);
+  std::int64_t count_of_angle() const;
+
   MotorDriverParams driver_;
   RobotLimits limits_;
   double wheel_radius_m_;
   double counts_per_wheel_rev_;
+  StepConstants constants_;
   double speed_radps_{0}, angle_rad_{0}, integral_{0}, filtered_speed_radps_{0}, prev_error_{0};
   double voltage_v_{0}, limited_setpoint_radps_{0};
   std::int64_t last_count_{0};
+  std::int64_t count_{0};  // count_of_angle() of angle_rad_
   bool saturated_{false};
   bool accel_limited_{false};
 };
@@ -102,7 +114,7 @@ class RobotBody {
   /// Encoder readings taken at the end of the last step() [counts]: true count + read noise.
   std::int64_t left_reading() const { return left_reading_; }
   std::int64_t right_reading() const { return right_reading_; }
-  const Pose& true_pose() const { return truth_; }
+  const Pose& true_pose() const { return truth_.pose(); }
   /// A speed limit or voltage saturation in the last step().
   bool saturated() const { return saturated_; }
   /// Simulated time since reset [s] (slip windows refer to it).
@@ -118,7 +130,7 @@ class RobotBody {
   std::mt19937_64 rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
   WheelDrive left_, right_;
-  Pose truth_{};
+  ArcPose truth_;
   std::int64_t left_reading_{0}, right_reading_{0};
   double time_s_{0};
   bool saturated_{false};
@@ -140,7 +152,7 @@ class RobotPlant final : public Plant {
 
  private:
   RobotBody body_;
-  Odometry odometry_;
+  ArcOdometry odometry_;
   WheelSpeeds measured_wheels_{};
   bool saturated_{false};
 };

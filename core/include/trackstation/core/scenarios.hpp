@@ -85,7 +85,7 @@ class ScenarioPlant final : public Plant {
   RobotProfile nominal_;
   ScenarioEffects effects_;
   RobotBody body_;
-  Odometry odometry_;
+  ArcOdometry odometry_;
   std::array<Pending, kMaxPendingCommands> queue_{};
   std::size_t head_{0}, size_{0};
   WheelSpeeds active_radps_{};  // the setpoints the drivers hold now

@@ -1,0 +1,103 @@
+#pragma once
+// A pose advanced by many short exact arcs (Eq. 6 with (v, omega) held, integrate_exact's arc), for the
+// wheel-level plants' 1 kHz ground truth and odometry. integrate_exact computes sin and cos of the
+// heading at every arc; ArcPose carries the heading's cosine and sine from arc to arc instead, rotating
+// them by the arc's small angle (whose sine and cosine come from their Taylor series), and recomputes
+// them with std::cos and std::sin every kResyncArcs arcs, so the carried values never drift further than
+// a few tens of ulp from those of the heading itself. x, y and theta are summed exactly as
+// integrate_exact sums them; the increments agree with its to about 1e-14 relative (tests/core/
+// arc_pose_test.cpp). Arcs with |omega dt| >= kMaxCarriedTurnRad take integrate_exact's own path.
+//
+// Plain value type, no thread of its own; metres, radians.
+
+#include <cmath>
+#include <numbers>
+
+#include "trackstation/core/kinematics.hpp"
+
+namespace ts::core {
+
+class ArcPose {
+ public:
+  /// Arcs between two recomputations of the carried cosine and sine.
+  static constexpr int kResyncArcs = 32;
+  /// Largest |turn| of one arc [rad] the carried path takes (the series below are exact to well under an
+  /// ulp there); larger turns take integrate_exact's path.
+  static constexpr double kMaxCarriedTurnRad = 0.05;
+
+  ArcPose() = default;
+  explicit ArcPose(const Pose& pose) { reset(pose); }
+
+  void reset(const Pose& pose) {
+    pose_ = pose;
+    since_sync_ = kResyncArcs;  // the next arc recomputes
+  }
+
+  /// Advances along the arc of length ds_m [m] that turns by dtheta_rad [rad]: integrate_exact(pose,
+  /// {ds_m, dtheta_rad}, 1).
+  void advance(double ds_m, double dtheta_rad) {
+    const double half = dtheta_rad / 2.0;
+    if (!(std::abs(dtheta_rad) < kMaxCarriedTurnRad)) {  // large, inf or NaN: the reference path
+      pose_ = integrate_exact(pose_, BodyVelocity{ds_m, dtheta_rad}, 1.0);
+      since_sync_ = kResyncArcs;
+      return;
+    }
+    if (since_sync_ >= kResyncArcs) {
+      cos_ = std::cos(pose_.theta_rad);
+      sin_ = std::sin(pose_.theta_rad);
+      since_sync_ = 0;
+    }
+    ++since_sync_;
+    // sin(h)/h and cos(h) of the half turn, |h| < 0.025: their series to h^8 (the next terms are below
+    // 1e-19 relative).
+    const double z = half * half;
+    const double sinc = 1.0 + z * (kS1 + z * (kS2 + z * (kS3 + z * kS4)));
+    const double cos_h = 1.0 + z * (kC1 + z * (kC2 + z * (kC3 + z * kC4)));
+    const double sin_h = half * sinc;
+    // The midpoint heading theta + h, then theta + 2h = theta + dtheta.
+    const double cos_mid = cos_ * cos_h - sin_ * sin_h;
+    const double sin_mid = sin_ * cos_h + cos_ * sin_h;
+    cos_ = cos_mid * cos_h - sin_mid * sin_h;
+    sin_ = sin_mid * cos_h + cos_mid * sin_h;
+    const double chord = ds_m * sinc;
+    pose_ = {pose_.x_m + chord * cos_mid, pose_.y_m + chord * sin_mid, pose_.theta_rad + dtheta_rad};
+  }
+
+  const Pose& pose() const { return pose_; }
+
+ private:
+  static constexpr double kS1 = -1.0 / 6.0, kS2 = 1.0 / 120.0, kS3 = -1.0 / 5040.0, kS4 = 1.0 / 362880.0;
+  static constexpr double kC1 = -1.0 / 2.0, kC2 = 1.0 / 24.0, kC3 = -1.0 / 720.0, kC4 = 1.0 / 40320.0;
+  Pose pose_{};
+  double cos_{1.0}, sin_{0.0};  // of pose_.theta_rad (up to the carried rounding)
+  int since_sync_{kResyncArcs};
+};
+
+/// Dead reckoning from encoder count increments on an ArcPose: Odometry's arcs (the same distances,
+/// the same (ds, dtheta) per update) for the plants' inner loop.
+class ArcOdometry {
+ public:
+  ArcOdometry(DriveGeometry geometry, double counts_per_wheel_rev)
+      : wheel_base_m_(geometry.wheel_base_m),
+        metres_per_count_(2.0 * std::numbers::pi * geometry.wheel_radius_m / counts_per_wheel_rev) {}
+
+  void reset(const Pose& pose) { arc_.reset(pose); }
+
+  /// Advances by the count increments of each wheel since the last update (Eqs. 3-4 on distances,
+  /// then an exact arc).
+  void update(double left_counts_delta, double right_counts_delta) {
+    const double dl = left_counts_delta * metres_per_count_;
+    const double dr = right_counts_delta * metres_per_count_;
+    arc_.advance((dl + dr) / 2.0, (dr - dl) / wheel_base_m_);
+  }
+
+  const Pose& pose() const { return arc_.pose(); }
+  double metres_per_count() const { return metres_per_count_; }
+
+ private:
+  double wheel_base_m_;
+  double metres_per_count_;
+  ArcPose arc_;
+};
+
+}  // namespace ts::core
