@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numbers>
 
 #include "wheel_period.hpp"
 
@@ -25,7 +28,8 @@ WheelDrive::WheelDrive(const MotorDriverParams& driver, const RobotLimits& limit
     : driver_(driver),
       limits_(limits),
       wheel_radius_m_(wheel_radius_m),
-      counts_per_wheel_rev_(counts_per_wheel_rev) {}
+      counts_per_wheel_rev_(counts_per_wheel_rev),
+      counts_per_rad_(counts_per_wheel_rev / (2.0 * std::numbers::pi)) {}
 
 void WheelDrive::reset() {
   speed_radps_ = angle_rad_ = integral_ = filtered_speed_radps_ = prev_error_ = 0.0;
@@ -36,6 +40,19 @@ void WheelDrive::reset() {
 }
 
 std::int64_t WheelDrive::count_of_angle() const {
+  // The count is floor(angle / (2 pi) * counts per rev), rounded as written. angle * counts_per_rad_ is
+  // within a few ulp of that product, so both have the same floor unless the product lies within
+  // kMargin of an integer; there, and for very large or non-finite angles, the expression as written.
+  constexpr double kFastLimit = 4294967296.0;  // 2^32 counts: a few ulp stay below 1e-6 counts
+  constexpr double kMargin = 1e-5;
+  const double estimate = angle_rad_ * counts_per_rad_;
+  if (std::abs(estimate) < kFastLimit) {
+    const auto toward_zero = static_cast<std::int64_t>(estimate);
+    const std::int64_t below =
+        estimate >= 0.0 ? toward_zero : toward_zero - (estimate < static_cast<double>(toward_zero) ? 1 : 0);
+    const double fraction = estimate - static_cast<double>(below);
+    if (fraction > kMargin && fraction < 1.0 - kMargin) return below;
+  }
   return static_cast<std::int64_t>(std::floor(angle_rad_ / (2.0 * std::numbers::pi) * counts_per_wheel_rev_));
 }
 
@@ -47,6 +64,18 @@ void WheelDrive::set_step_constants(double dt_s) {
   const double tau_f = driver_.speed_filter_time_constant_s;
   c.filter_alpha = tau_f > 0.0 ? 1.0 - std::exp(-dt_s / tau_f) : 1.0;
   c.motor_decay = std::exp(-dt_s / driver_.motor_time_constant_s);
+  c.raw_speed_radps.fill(std::numeric_limits<double>::quiet_NaN());
+}
+
+double WheelDrive::raw_speed_radps(std::int64_t count_difference, double dt_s) {
+  // The encoder's speed over one step from its count difference.
+  const auto speed = [&] {
+    return static_cast<double>(count_difference) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
+  };
+  if (count_difference < -kRawSpeedTableHalf || count_difference > kRawSpeedTableHalf) return speed();
+  double& kept = constants_.raw_speed_radps[static_cast<std::size_t>(count_difference + kRawSpeedTableHalf)];
+  if (std::isnan(kept)) kept = speed();
+  return kept;
 }
 
 void WheelDrive::step(double setpoint_radps, double dt_s) {
@@ -65,18 +94,19 @@ void WheelDrive::step(double setpoint_radps, double dt_s) {
 
   // Speed estimate from the encoder: count difference over the period, first-order low-pass.
   const std::int64_t count = count_;
-  const double raw =
-      static_cast<double>(count - last_count_) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
+  const double raw = raw_speed_radps(count - last_count_, dt_s);
   last_count_ = count;
   filtered_speed_radps_ += c.filter_alpha * (raw - filtered_speed_radps_);
 
   // PID with clamping anti-windup (the derivative term only with a derivative gain: kd 0 adds 0).
   const double error = limited_setpoint_radps_ - filtered_speed_radps_;
   const double kd = driver_.kd_v_s_per_rad;
-  const double d_term = kd != 0.0 ? kd * ((error - prev_error_) / dt_s) : 0.0;
+  const bool derivative = kd != 0.0;
+  const double d_term = derivative ? kd * ((error - prev_error_) / dt_s) : 0.0;
   prev_error_ = error;
   const double integral_next = integral_ + driver_.ki_v_per_rad * error * dt_s;
-  double u = driver_.kp_v_per_radps * error + integral_next + d_term;
+  double u = driver_.kp_v_per_radps * error + integral_next;
+  if (derivative) u += d_term;
   if (std::abs(u) > driver_.supply_v) {
     saturated_ = true;
     if ((u > 0) != (error > 0)) integral_ = integral_next;  // integrating pulls out of saturation
@@ -122,7 +152,8 @@ void RobotBody::reset(const Pose& pose) {
   saturated_ = false;
 }
 
-void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, double dt_s) {
+// Flattened: both wheels' steps and the arc in one body, for the scheduler to overlap them.
+[[gnu::flatten]] void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, double dt_s) {
   const DriveGeometry& g = profile_.geometry;
   const DisturbanceParams& d = profile_.disturbances;
   const double left_angle0 = left_.angle_rad(), right_angle0 = right_.angle_rad();

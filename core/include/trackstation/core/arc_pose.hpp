@@ -48,11 +48,11 @@ class ArcPose {
       since_sync_ = 0;
     }
     ++since_sync_;
-    // sin(h)/h and cos(h) of the half turn, |h| < 0.025: their series to h^8 (the next terms are below
-    // 1e-19 relative).
+    // sin(h)/h and cos(h) of the half turn, |h| < 0.025: their series to h^6 (the next terms are below
+    // 4e-18).
     const double z = half * half;
-    const double sinc = 1.0 + z * (kS1 + z * (kS2 + z * (kS3 + z * kS4)));
-    const double cos_h = 1.0 + z * (kC1 + z * (kC2 + z * (kC3 + z * kC4)));
+    const double sinc = 1.0 + z * (kS1 + z * (kS2 + z * kS3));
+    const double cos_h = 1.0 + z * (kC1 + z * (kC2 + z * kC3));
     const double sin_h = half * sinc;
     // The midpoint heading theta + h, then theta + 2h = theta + dtheta.
     const double cos_mid = cos_ * cos_h - sin_ * sin_h;
@@ -66,8 +66,8 @@ class ArcPose {
   const Pose& pose() const { return pose_; }
 
  private:
-  static constexpr double kS1 = -1.0 / 6.0, kS2 = 1.0 / 120.0, kS3 = -1.0 / 5040.0, kS4 = 1.0 / 362880.0;
-  static constexpr double kC1 = -1.0 / 2.0, kC2 = 1.0 / 24.0, kC3 = -1.0 / 720.0, kC4 = 1.0 / 40320.0;
+  static constexpr double kS1 = -1.0 / 6.0, kS2 = 1.0 / 120.0, kS3 = -1.0 / 5040.0;
+  static constexpr double kC1 = -1.0 / 2.0, kC2 = 1.0 / 24.0, kC3 = -1.0 / 720.0;
   Pose pose_{};
   double cos_{1.0}, sin_{0.0};  // of pose_.theta_rad (up to the carried rounding)
   int since_sync_{kResyncArcs};

@@ -4,6 +4,7 @@
 //
 // Thread: one thread at a time. advance() does not allocate. Time is an argument.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -78,18 +79,24 @@ class WheelDrive {
   std::int64_t encoder_count() const { return count_; }
 
  private:
-  /// What step() needs of dt_s that does not change while dt_s does not (limits and decays).
+  /// Count differences per step whose raw speed step() keeps (|difference| <= this).
+  static constexpr int kRawSpeedTableHalf = 128;
+  /// What step() needs of dt_s that does not change while dt_s does not: limits, decays, and the raw
+  /// speed of each count difference (NaN until first needed).
   struct StepConstants {
     double dt_s{std::numeric_limits<double>::quiet_NaN()};  // NaN: not yet computed
     double max_speed_radps{0}, max_delta_radps{0}, filter_alpha{0}, motor_decay{0};
+    std::array<double, 2 * kRawSpeedTableHalf + 1> raw_speed_radps{};
   };
   void set_step_constants(double dt_s);
+  double raw_speed_radps(std::int64_t count_difference, double dt_s);
   std::int64_t count_of_angle() const;
 
   MotorDriverParams driver_;
   RobotLimits limits_;
   double wheel_radius_m_;
   double counts_per_wheel_rev_;
+  double counts_per_rad_;  // counts_per_wheel_rev_ / (2 pi), for count_of_angle's first estimate
   StepConstants constants_;
   double speed_radps_{0}, angle_rad_{0}, integral_{0}, filtered_speed_radps_{0}, prev_error_{0};
   double voltage_v_{0}, limited_setpoint_radps_{0};
