@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "plant_model.hpp"
 #include "wheel_period.hpp"
 
 namespace ts::core {
@@ -32,28 +33,8 @@ WheelDrive::WheelDrive(const MotorDriverParams& driver, const RobotLimits& limit
       counts_per_rad_(counts_per_wheel_rev / (2.0 * std::numbers::pi)) {}
 
 void WheelDrive::reset() {
-  speed_radps_ = angle_rad_ = integral_ = filtered_speed_radps_ = prev_error_ = 0.0;
-  voltage_v_ = limited_setpoint_radps_ = 0.0;
-  last_count_ = 0;
-  count_ = count_of_angle();
-  saturated_ = accel_limited_ = false;
-}
-
-std::int64_t WheelDrive::count_of_angle() const {
-  // The count is floor(angle / (2 pi) * counts per rev), rounded as written. angle * counts_per_rad_ is
-  // within a few ulp of that product, so both have the same floor unless the product lies within
-  // kMargin of an integer; there, and for very large or non-finite angles, the expression as written.
-  constexpr double kFastLimit = 4294967296.0;  // 2^32 counts: a few ulp stay below 1e-6 counts
-  constexpr double kMargin = 1e-5;
-  const double estimate = angle_rad_ * counts_per_rad_;
-  if (std::abs(estimate) < kFastLimit) {
-    const auto toward_zero = static_cast<std::int64_t>(estimate);
-    const std::int64_t below =
-        estimate >= 0.0 ? toward_zero : toward_zero - (estimate < static_cast<double>(toward_zero) ? 1 : 0);
-    const double fraction = estimate - static_cast<double>(below);
-    if (fraction > kMargin && fraction < 1.0 - kMargin) return below;
-  }
-  return static_cast<std::int64_t>(std::floor(angle_rad_ / (2.0 * std::numbers::pi) * counts_per_wheel_rev_));
+  state_ = State{};
+  state_.count = count_of_angle(state_.angle_rad);
 }
 
 void WheelDrive::set_step_constants(double dt_s) {
@@ -64,65 +45,16 @@ void WheelDrive::set_step_constants(double dt_s) {
   const double tau_f = driver_.speed_filter_time_constant_s;
   c.filter_alpha = tau_f > 0.0 ? 1.0 - std::exp(-dt_s / tau_f) : 1.0;
   c.motor_decay = std::exp(-dt_s / driver_.motor_time_constant_s);
-  c.raw_speed_radps.fill(std::numeric_limits<double>::quiet_NaN());
-}
-
-double WheelDrive::raw_speed_radps(std::int64_t count_difference, double dt_s) {
   // The encoder's speed over one step from its count difference.
-  const auto speed = [&] {
-    return static_cast<double>(count_difference) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
-  };
-  if (count_difference < -kRawSpeedTableHalf || count_difference > kRawSpeedTableHalf) return speed();
-  double& kept = constants_.raw_speed_radps[static_cast<std::size_t>(count_difference + kRawSpeedTableHalf)];
-  if (std::isnan(kept)) kept = speed();
-  return kept;
+  for (int difference = -kRawSpeedTableHalf; difference <= kRawSpeedTableHalf; ++difference) {
+    c.raw_speed_radps[static_cast<std::size_t>(difference + kRawSpeedTableHalf)] =
+        static_cast<double>(difference) * 2.0 * std::numbers::pi / counts_per_wheel_rev_ / dt_s;
+  }
 }
 
 void WheelDrive::step(double setpoint_radps, double dt_s) {
-  if (dt_s != constants_.dt_s) set_step_constants(dt_s);
-  const StepConstants& c = constants_;
-  saturated_ = false;
-  // Setpoint limits: wheel speed, then wheel acceleration (a ramp).
-  const double max_speed = c.max_speed_radps;
-  const double max_delta = c.max_delta_radps;
-  double target = std::clamp(setpoint_radps, -max_speed, max_speed);
-  if (target != setpoint_radps) saturated_ = true;
-  const double delta = target - limited_setpoint_radps_;
-  accel_limited_ = std::abs(delta) > max_delta;  // a ramp, not a saturation
-  if (accel_limited_) target = limited_setpoint_radps_ + std::copysign(max_delta, delta);
-  limited_setpoint_radps_ = target;
-
-  // Speed estimate from the encoder: count difference over the period, first-order low-pass.
-  const std::int64_t count = count_;
-  const double raw = raw_speed_radps(count - last_count_, dt_s);
-  last_count_ = count;
-  filtered_speed_radps_ += c.filter_alpha * (raw - filtered_speed_radps_);
-
-  // PID with clamping anti-windup (the derivative term only with a derivative gain: kd 0 adds 0).
-  const double error = limited_setpoint_radps_ - filtered_speed_radps_;
-  const double kd = driver_.kd_v_s_per_rad;
-  const bool derivative = kd != 0.0;
-  const double d_term = derivative ? kd * ((error - prev_error_) / dt_s) : 0.0;
-  prev_error_ = error;
-  const double integral_next = integral_ + driver_.ki_v_per_rad * error * dt_s;
-  double u = driver_.kp_v_per_radps * error + integral_next;
-  if (derivative) u += d_term;
-  if (std::abs(u) > driver_.supply_v) {
-    saturated_ = true;
-    if ((u > 0) != (error > 0)) integral_ = integral_next;  // integrating pulls out of saturation
-    u = std::clamp(driver_.kp_v_per_radps * error + integral_ + d_term, -driver_.supply_v, driver_.supply_v);
-  } else {
-    integral_ = integral_next;
-  }
-  voltage_v_ = u;
-
-  // Motor: tau dw/dt = -w + K u, integrated exactly over dt with u held.
-  const double tau = driver_.motor_time_constant_s;
-  const double w_inf = driver_.motor_gain_radps_per_v * u;
-  const double decay = c.motor_decay;
-  angle_rad_ += w_inf * dt_s + (speed_radps_ - w_inf) * tau * (1.0 - decay);
-  speed_radps_ = w_inf + (speed_radps_ - w_inf) * decay;
-  count_ = count_of_angle();
+  prepare(dt_s);
+  advance(state_, setpoint_radps, dt_s);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -133,13 +65,6 @@ RobotBody::RobotBody(const RobotProfile& profile, std::uint64_t seed)
       left_(profile.driver, profile.limits, profile.geometry.wheel_radius_m, profile.counts_per_wheel_rev()),
       right_(profile.driver, profile.limits, profile.geometry.wheel_radius_m,
              profile.counts_per_wheel_rev()) {}
-
-std::int64_t RobotBody::encoder_reading(const WheelDrive& wheel) {
-  const double std_counts = profile_.disturbances.encoder_noise_counts_std;
-  const std::int64_t count = wheel.encoder_count();
-  if (std_counts <= 0.0) return count;
-  return count + static_cast<std::int64_t>(std::llround(std_counts * noise_(rng_)));
-}
 
 void RobotBody::reset(const Pose& pose) {
   rng_.seed(seed_);
@@ -152,25 +77,13 @@ void RobotBody::reset(const Pose& pose) {
   saturated_ = false;
 }
 
-// Flattened: both wheels' steps and the arc in one body, for the scheduler to overlap them.
-[[gnu::flatten]] void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, double dt_s) {
-  const DriveGeometry& g = profile_.geometry;
-  const DisturbanceParams& d = profile_.disturbances;
-  const double left_angle0 = left_.angle_rad(), right_angle0 = right_.angle_rad();
-  left_.step(left_setpoint_radps, dt_s);
-  right_.step(right_setpoint_radps, dt_s);
-  saturated_ = left_.saturated() || right_.saturated();
-  // Ground truth: rim travel less slip, as an arc.
-  const bool slipping = time_s_ >= d.slip_start_s && time_s_ < d.slip_end_s;
-  const double slip = slipping ? d.wheel_slip_fraction : 0.0;
-  const double slip_left = slipping ? std::min(1.0, d.wheel_slip_fraction + d.wheel_slip_left_extra) : 0.0;
-  const double dl = (left_.angle_rad() - left_angle0) * g.wheel_radius_m * (1.0 - slip_left);
-  const double dr = (right_.angle_rad() - right_angle0) * g.wheel_radius_m * (1.0 - slip);
-  truth_.advance((dl + dr) / 2.0, (dr - dl) / g.wheel_base_m);
-  // The encoders, read at the inner rate (the encoder task of the firmware).
-  left_reading_ = encoder_reading(left_);
-  right_reading_ = encoder_reading(right_);
-  time_s_ += dt_s;
+void RobotBody::step(double left_setpoint_radps, double right_setpoint_radps, double dt_s) {
+  run(
+      1, dt_s,
+      [&](double) {
+        return WheelSpeeds{left_setpoint_radps, right_setpoint_radps};
+      },
+      [](std::int64_t, std::int64_t, bool) {});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -189,10 +102,9 @@ void RobotPlant::advance(const BodyVelocity& command, double dt_s) {
   const DriveGeometry& g = profile.geometry;
   const WheelSpeeds set_mps = wheel_speeds_from_body(command, g.wheel_base_m);  // Eqs. 1-2
   // The same setpoints for every inner step; odometry from the encoders at the inner rate.
-  const detail::WheelPeriod period =
-      detail::step_wheel_period(body_, odometry_, profile.driver.inner_rate_hz, dt_s, [&](double) {
-        return WheelSpeeds{set_mps.left_mps / g.wheel_radius_m, set_mps.right_mps / g.wheel_radius_m};
-      });
+  const WheelSpeeds set_radps{set_mps.left_mps / g.wheel_radius_m, set_mps.right_mps / g.wheel_radius_m};
+  const detail::WheelPeriod period = detail::step_wheel_period(
+      body_, odometry_, profile.driver.inner_rate_hz, dt_s, [&](double, double) { return set_radps; });
   saturated_ = period.saturated;
   measured_wheels_ = period.measured_mps;
 }

@@ -173,10 +173,10 @@ void ScenarioPlant::advance(const BodyVelocity& command, double dt_s) {
       Pending{body_.time_s() + effects_.latency_s,
               WheelSpeeds{set_mps.left_mps / g.wheel_radius_m, set_mps.right_mps / g.wheel_radius_m}};
   ++size_;
-  const detail::WheelPeriod period =
-      detail::step_wheel_period(body_, odometry_, nominal_.driver.inner_rate_hz, dt_s, [&](double step_dt) {
+  const detail::WheelPeriod period = detail::step_wheel_period(
+      body_, odometry_, nominal_.driver.inner_rate_hz, dt_s, [&](double time_s, double step_dt) {
         // The newest command whose time has come (half an inner period of tolerance for rounding).
-        while (size_ > 0 && queue_[head_].apply_at_s <= body_.time_s() + 0.5 * step_dt) {
+        while (size_ > 0 && queue_[head_].apply_at_s <= time_s + 0.5 * step_dt) {
           active_radps_ = queue_[head_].setpoint_radps;
           head_ = (head_ + 1) % kMaxPendingCommands;
           --size_;

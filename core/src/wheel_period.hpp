@@ -8,9 +8,12 @@
 // carried in WheelSpeeds' left/right fields. No state of its own; the caller's thread.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
+#include "plant_model.hpp"
 #include "trackstation/core/plant.hpp"
 
 namespace ts::core::detail {
@@ -21,7 +24,7 @@ struct WheelPeriod {
 };
 
 /// dt_s split into round(dt_s * inner_rate_hz) inner steps (at least one); before each,
-/// setpoints_radps(step_dt) gives the setpoints for it.
+/// setpoints_radps(time_s, step_dt) gives the setpoints for it (time_s: the body's time at its start).
 template <typename Setpoints>
 WheelPeriod step_wheel_period(RobotBody& body, ArcOdometry& odometry, double inner_rate_hz, double dt_s,
                               Setpoints&& setpoints_radps) {
@@ -30,14 +33,31 @@ WheelPeriod step_wheel_period(RobotBody& body, ArcOdometry& odometry, double inn
   const double step_dt = dt_s / steps;
   const std::int64_t left_start = body.left_reading(), right_start = body.right_reading();
   WheelPeriod period;
-  for (int i = 0; i < steps; ++i) {
-    const WheelSpeeds set_radps = setpoints_radps(step_dt);
-    const std::int64_t l0 = body.left_reading(), r0 = body.right_reading();
-    body.step(set_radps.left_mps, set_radps.right_mps, step_dt);
-    period.saturated = period.saturated || body.saturated();
-    odometry.update(static_cast<double>(body.left_reading() - l0),
-                    static_cast<double>(body.right_reading() - r0));
+  // The body runs a chunk of inner steps, then the odometry takes the chunk's encoder readings: two
+  // short loops, each with its own state in registers.
+  constexpr int kChunk = 128;
+  std::array<std::int64_t, kChunk> left_readings{}, right_readings{};
+  ArcOdometry odo = odometry;  // a local for the loop (no stores through a reference)
+  std::int64_t l0 = left_start, r0 = right_start;
+  for (int done = 0; done < steps;) {
+    const int chunk = std::min(kChunk, steps - done);
+    int i = 0;
+    body.run(
+        chunk, step_dt, [&](double time_s) { return setpoints_radps(time_s, step_dt); },
+        [&](std::int64_t left_reading, std::int64_t right_reading, bool saturated) {
+          period.saturated = period.saturated || saturated;
+          left_readings[static_cast<std::size_t>(i)] = left_reading;
+          right_readings[static_cast<std::size_t>(i)] = right_reading;
+          ++i;
+        });
+    for (std::size_t k = 0; k < static_cast<std::size_t>(chunk); ++k) {
+      odo.update(static_cast<double>(left_readings[k] - l0), static_cast<double>(right_readings[k] - r0));
+      l0 = left_readings[k];
+      r0 = right_readings[k];
+    }
+    done += chunk;
   }
+  odometry = odo;
   const double mpc = odometry.metres_per_count();
   period.measured_mps = {static_cast<double>(body.left_reading() - left_start) * mpc / dt_s,
                          static_cast<double>(body.right_reading() - right_start) * mpc / dt_s};

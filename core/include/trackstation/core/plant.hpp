@@ -66,31 +66,46 @@ class WheelDrive {
   void reset();
   /// One inner period: setpoint [rad/s] at the wheel, dt_s = 1 / inner_rate_hz.
   void step(double setpoint_radps, double dt_s);
-  double speed_radps() const { return speed_radps_; }  // true wheel speed
-  double angle_rad() const { return angle_rad_; }      // true wheel angle (accumulated)
-  double estimated_speed_radps() const { return filtered_speed_radps_; }
-  double voltage_v() const { return voltage_v_; }
-  double limited_setpoint_radps() const { return limited_setpoint_radps_; }
+  double speed_radps() const { return state_.speed_radps; }  // true wheel speed
+  double angle_rad() const { return state_.angle_rad; }      // true wheel angle (accumulated)
+  double estimated_speed_radps() const { return state_.filtered_speed_radps; }
+  double voltage_v() const { return state_.voltage_v; }
+  double limited_setpoint_radps() const { return state_.limited_setpoint_radps; }
   /// Speed limit or voltage saturation in the last step.
-  bool saturated() const { return saturated_; }
+  bool saturated() const { return state_.saturated; }
   /// The setpoint was rate-limited by the acceleration limit in the last step.
-  bool accel_limited() const { return accel_limited_; }
+  bool accel_limited() const { return state_.accel_limited; }
   /// Encoder count (integer, from the true wheel angle).
-  std::int64_t encoder_count() const { return count_; }
+  std::int64_t encoder_count() const { return state_.count; }
 
  private:
-  /// Count differences per step whose raw speed step() keeps (|difference| <= this).
+  friend class RobotBody;  // runs advance() on copies of the state in its inner loop
+  /// Count differences per step whose raw speed is kept (|difference| <= this).
   static constexpr int kRawSpeedTableHalf = 128;
-  /// What step() needs of dt_s that does not change while dt_s does not: limits, decays, and the raw
-  /// speed of each count difference (NaN until first needed).
+  /// What a step needs of dt_s that does not change while dt_s does not: limits, decays, and the raw
+  /// speed of each count difference.
   struct StepConstants {
     double dt_s{std::numeric_limits<double>::quiet_NaN()};  // NaN: not yet computed
     double max_speed_radps{0}, max_delta_radps{0}, filter_alpha{0}, motor_decay{0};
     std::array<double, 2 * kRawSpeedTableHalf + 1> raw_speed_radps{};
   };
+  /// What a step changes.
+  struct State {
+    double speed_radps{0}, angle_rad{0}, integral{0}, filtered_speed_radps{0}, prev_error{0};
+    double voltage_v{0}, limited_setpoint_radps{0};
+    std::int64_t last_count{0};
+    std::int64_t count{0};  // count_of_angle(angle_rad)
+    bool saturated{false};
+    bool accel_limited{false};
+  };
+  void prepare(double dt_s) {
+    if (dt_s != constants_.dt_s) set_step_constants(dt_s);
+  }
   void set_step_constants(double dt_s);
-  double raw_speed_radps(std::int64_t count_difference, double dt_s);
-  std::int64_t count_of_angle() const;
+  /// One inner period on `s`, after prepare(dt_s): the model (plant_model.hpp).
+  void advance(State& s, double setpoint_radps, double dt_s) const;
+  double raw_speed_radps(std::int64_t count_difference, double dt_s) const;
+  std::int64_t count_of_angle(double angle_rad) const;
 
   MotorDriverParams driver_;
   RobotLimits limits_;
@@ -98,12 +113,7 @@ class WheelDrive {
   double counts_per_wheel_rev_;
   double counts_per_rad_;  // counts_per_wheel_rev_ / (2 pi), for count_of_angle's first estimate
   StepConstants constants_;
-  double speed_radps_{0}, angle_rad_{0}, integral_{0}, filtered_speed_radps_{0}, prev_error_{0};
-  double voltage_v_{0}, limited_setpoint_radps_{0};
-  std::int64_t last_count_{0};
-  std::int64_t count_{0};  // count_of_angle() of angle_rad_
-  bool saturated_{false};
-  bool accel_limited_{false};
+  State state_;
 };
 
 /// The robot's physical part without its odometry: two WheelDrives, slip between rim and ground,
@@ -130,8 +140,14 @@ class RobotBody {
   const WheelDrive& right() const { return right_; }
   const RobotProfile& profile() const { return profile_; }
 
+  /// `steps` step()s of dt_s each, bit for bit, with the state in locals: before each,
+  /// setpoints_radps(time_s) gives the wheel setpoints (left_mps/right_mps fields, rad/s) for it; after
+  /// each, on_step(left_reading, right_reading, saturated). Defined in plant_model.hpp (core's plants).
+  template <typename Setpoints, typename OnStep>
+  void run(int steps, double dt_s, Setpoints&& setpoints_radps, OnStep&& on_step);
+
  private:
-  std::int64_t encoder_reading(const WheelDrive& wheel);
+  std::int64_t encoder_reading(std::int64_t count);
   RobotProfile profile_;
   std::uint64_t seed_;
   std::mt19937_64 rng_;
