@@ -6,6 +6,7 @@ add_executable(ts_core_tests
   plant_test.cpp
   odometry_test.cpp
   arc_pose_test.cpp
+  plant_oracle_test.cpp
   closed_loop_test.cpp
   feasibility_test.cpp
   metrics_test.cpp
