@@ -6,6 +6,7 @@
 // control task). step() does not allocate.
 
 #include <string_view>
+#include <type_traits>
 #include <variant>
 
 #include "trackstation/core/angles.hpp"
@@ -30,9 +31,15 @@ TrackingErrorT<Real> tracking_error(PoseT<Real> reference, PoseT<Real> robot) {
   using std::sin;
   const Real dx = reference.x_m - robot.x_m;
   const Real dy = reference.y_m - robot.y_m;
-  const Real c = cos(robot.theta_rad);
-  const Real s = sin(robot.theta_rad);
-  return {c * dx + s * dy, -s * dx + c * dy, wrap_to_pi(reference.theta_rad - robot.theta_rad)};
+  const Real e3 = wrap_to_pi(reference.theta_rad - robot.theta_rad);
+  if constexpr (std::is_same_v<Real, double>) {
+    const SinCosT<double> h = sincos_d(robot.theta_rad);  // inline, one reduction (sincos.hpp)
+    return {h.cos * dx + h.sin * dy, -h.sin * dx + h.cos * dy, e3};
+  } else {
+    const Real c = cos(robot.theta_rad);
+    const Real s = sin(robot.theta_rad);
+    return {c * dx + s * dy, -s * dx + c * dy, e3};
+  }
 }
 
 template <typename Real>
@@ -83,7 +90,13 @@ BodyVelocityT<Real> linear_tracking_law(Real v_r_mps, Real omega_r_radps, Tracki
   using std::cos;
   const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
   const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
-  return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};            // Eq. 13
+  Real cos_e3;
+  if constexpr (std::is_same_v<Real, double>) {
+    cos_e3 = sincos_d(e.e3_rad).cos;  // inline (sincos.hpp)
+  } else {
+    cos_e3 = cos(e.e3_rad);
+  }
+  return {v_r_mps * cos_e3 - v1, omega_r_radps - v2};  // Eq. 13
 }
 
 struct ControlOutput {

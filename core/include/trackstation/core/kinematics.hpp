@@ -89,6 +89,12 @@ PoseT<Real> arc_increment(Real theta_rad, BodyVelocityT<Real> body, Real dt_s) {
     const Real chord = ds * sinc_f(half);
     const SinCosT<float> h = sincos_f(heading);
     return {chord * h.cos, chord * h.sin, dtheta};
+  } else if constexpr (std::is_same_v<Real, double>) {
+    // Double precision (the ideal plant, the robot plant's truth, trajectories): inline, one
+    // reduction for both of the heading, the chord factor from its series (sincos.hpp).
+    const Real sinc = sinc_d(half);
+    const SinCosT<double> h = sincos_d(heading);
+    return {ds * sinc * h.cos, ds * sinc * h.sin, dtheta};
   } else {
     const Real sinc = abs(half) < Real(1e-4) ? Real(1) - half * half / Real(6) : sin(half) / half;
     return {ds * sinc * cos(heading), ds * sinc * sin(heading), dtheta};

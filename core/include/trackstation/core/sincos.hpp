@@ -1,8 +1,10 @@
 #pragma once
-// Sine and cosine of one single-precision angle together, and sin(x)/x, for the firmware's per-millisecond
-// odometry on the Cortex-M4F (core::OdometryF's arc increment needs both of the same heading). newlib's
-// sincosf is sinf then cosf (two range reductions, two kernels); this is one reduction and two short
-// polynomials, all in float (the FPU's precision), about a quarter of the cycles.
+// Sine and cosine of one angle together (one range reduction for both), and sin(x)/x, inline.
+//
+// Single precision, for the firmware's per-millisecond odometry on the Cortex-M4F (core::OdometryF's arc
+// increment needs both of the same heading). newlib's sincosf is sinf then cosf (two range reductions, two
+// kernels); sincos_f is one reduction and two short polynomials, all in float (the FPU's precision), about a
+// quarter of the cycles.
 //
 //   reduction  x = k pi/2 + r, |r| <= pi/4 (k the nearest integer to x 2/pi), Cody-Waite with pi/2 in
 //              three parts (17 + 17 + 24 bits: k P1 and k P2 are exact for |k| <= 128, x - k P1 too);
@@ -12,8 +14,23 @@
 // Accuracy (tests/core/sincos_test.cpp, against double sin/cos): within 2 ulp for |x| <= 2 pi (the
 // odometry's headings are wrapped to [-pi, pi]) and next to the multiples of pi/2, within 3 ulp up to
 // kSinCosFastLimitRad (the reduced angle's rounding adds up to 1 ulp); beyond it, and for inf/NaN,
-// std::sin and std::cos. sinc_f: 2 ulp on |x| <= pi/4 (the series), 3 beyond. Pure functions, no state;
-// radians.
+// std::sin and std::cos. sinc_f: 2 ulp on |x| <= pi/4 (the series), 3 beyond.
+//
+// Double precision, for the station's control step (Eq. 11's rotation, Eq. 13's cos e3, the exact arc of
+// Eq. 6): sincos_d and sinc_d, inline, so the step makes no library call (a call costs the kernels plus
+// the spills of every live register around it).
+//
+//   reduction  the same, in double: pi/2 = P1 + P1t, P1 its first 33 bits (k P1 and x - k P1 exact for
+//              |k| < 2^20), P1t the next 53 (fdlibm's pio2_1, pio2_1t); k rounded with the 1.5 * 2^52
+//              shift (no SSE4.1 rounding instruction needed);
+//   kernels    fdlibm's minimax polynomials (k_sin.c to r^13, k_cos.c to r^14, each under 1 ulp on
+//              |r| <= pi/4; Sun Microsystems, "Permission to use, copy, modify, and distribute this
+//              software is freely granted, provided that this notice is preserved").
+//
+// Accuracy (tests/core/sincos_test.cpp, against long double sinl/cosl): within 1.5 ulp for
+// |x| <= kSinCosFastLimitDRad; next to the multiples of pi/2 (where r cancels) the error is that of r,
+// under 1e-25 absolute. Beyond the limit, and for inf/NaN, std::sin and std::cos. sinc_d: the series
+// (1.5 ulp) on |x| <= pi/4, sin x / x beyond. Pure functions, no state; radians.
 
 #include <cmath>
 #include <cstdint>
@@ -75,6 +92,72 @@ inline float sinc_f(float x) {
     return 1.0f + z * detail::sin_poly(z);
   }
   return sincos_f(x).sin / x;
+}
+
+/// Below this |x| [rad] sincos_d reduces by itself (k P1 stays exact far beyond).
+inline constexpr double kSinCosFastLimitDRad = 1.0e5;
+
+namespace detail {
+inline constexpr double kPio2HiD = 1.57079632673412561417e+00;   // first 33 bits of pi/2
+inline constexpr double kPio2LoD = 6.07710050650619224932e-11;   // pi/2 - kPio2HiD
+inline constexpr double kTwoOverPiD = 6.36619772367581382433e-01;
+inline constexpr double kRoundShiftD = 6755399441055744.0;  // 1.5 * 2^52: (q + it) - it rounds q to an integer
+
+/// sin r - r over r^3, with z = r^2 (fdlibm k_sin.c): S1 + z (S2 + z (S3 + ...)).
+inline double sin_poly_d(double z) {
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  const double w = z * z;
+  const double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+  return S1 + z * r;
+}
+/// sin r for |r| <= pi/4.
+inline double sin_kernel_d(double r) {
+  const double z = r * r;
+  return r + z * r * sin_poly_d(z);
+}
+/// cos r for |r| <= pi/4 (fdlibm k_cos.c: 1 - z/2 split so that the rounding of 1 - z/2 is recovered).
+inline double cos_kernel_d(double r) {
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const double z = r * r;
+  const double w = z * z;
+  const double p = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+  const double hz = 0.5 * z;
+  const double one_less = 1.0 - hz;
+  return one_less + (((1.0 - one_less) - hz) + z * p);
+}
+}  // namespace detail
+
+/// sin x and cos x [x in rad] in double precision, one range reduction for both.
+inline SinCosT<double> sincos_d(double x) {
+  if (!(std::fabs(x) <= kSinCosFastLimitDRad)) return {std::sin(x), std::cos(x)};  // large, inf, NaN
+  const double kd = (x * detail::kTwoOverPiD + detail::kRoundShiftD) - detail::kRoundShiftD;
+  const auto k = static_cast<std::int64_t>(kd);
+  const double r = (x - kd * detail::kPio2HiD) - kd * detail::kPio2LoD;
+  const double s = detail::sin_kernel_d(r);
+  const double c = detail::cos_kernel_d(r);
+  switch (static_cast<std::uint64_t>(k) & 3u) {
+    case 0:
+      return {s, c};
+    case 1:
+      return {c, -s};
+    case 2:
+      return {-s, -c};
+    default:
+      return {-c, s};
+  }
+}
+
+/// sin(x) / x in double precision (1 at 0), the arc's chord factor.
+inline double sinc_d(double x) {
+  if (std::fabs(x) <= 0.78539816339744828) {  // pi/4: the series alone
+    const double z = x * x;
+    return 1.0 + z * detail::sin_poly_d(z);
+  }
+  return sincos_d(x).sin / x;
 }
 
 }  // namespace ts::core
