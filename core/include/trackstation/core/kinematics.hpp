@@ -90,11 +90,16 @@ PoseT<Real> arc_increment(Real theta_rad, BodyVelocityT<Real> body, Real dt_s) {
     const SinCosT<float> h = sincos_f(heading);
     return {chord * h.cos, chord * h.sin, dtheta};
   } else if constexpr (std::is_same_v<Real, double>) {
-    // Double precision (the ideal plant, the robot plant's truth, trajectories): inline, one
-    // reduction for both of the heading, the chord factor from its series (sincos.hpp).
+    // Double precision (the ideal plant, the robot plant's truth, trajectories), inline
+    // (sincos.hpp). The heading's sine and cosine by angle addition from theta's and the half
+    // increment's: theta is known before the command, so only the short kernels of the small half
+    // angle wait for it (in a closed loop the step is a chain of dependent operations).
     const Real sinc = sinc_d(half);
-    const SinCosT<double> h = sincos_d(heading);
-    return {ds * sinc * h.cos, ds * sinc * h.sin, dtheta};
+    const SinCosT<double> t = sincos_d(theta_rad);
+    const SinCosT<double> h = sincos_d(half);
+    const Real cos_heading = t.cos * h.cos - t.sin * h.sin;
+    const Real sin_heading = t.sin * h.cos + t.cos * h.sin;
+    return {ds * sinc * cos_heading, ds * sinc * sin_heading, dtheta};
   } else {
     const Real sinc = abs(half) < Real(1e-4) ? Real(1) - half * half / Real(6) : sin(half) / half;
     return {ds * sinc * cos(heading), ds * sinc * sin(heading), dtheta};

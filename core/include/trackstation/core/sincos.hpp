@@ -133,7 +133,9 @@ inline double cos_kernel_d(double r) {
 
 /// sin x and cos x [x in rad] in double precision, one range reduction for both.
 inline SinCosT<double> sincos_d(double x) {
-  if (!(std::fabs(x) <= kSinCosFastLimitDRad)) return {std::sin(x), std::cos(x)};  // large, inf, NaN
+  const double ax = std::fabs(x);
+  if (ax <= 0.78539816339744828) return {detail::sin_kernel_d(x), detail::cos_kernel_d(x)};  // |x| <= pi/4
+  if (!(ax <= kSinCosFastLimitDRad)) return {std::sin(x), std::cos(x)};  // large, inf, NaN
   const double kd = (x * detail::kTwoOverPiD + detail::kRoundShiftD) - detail::kRoundShiftD;
   const auto k = static_cast<std::int64_t>(kd);
   const double r = (x - kd * detail::kPio2HiD) - kd * detail::kPio2LoD;
