@@ -13,12 +13,6 @@ void IdealPlant::reset(const Pose& pose) {
   wheels_ = {};
 }
 
-void IdealPlant::advance(const BodyVelocity& command, double dt_s) {
-  pose_ = integrator_ == Integrator::kExact ? integrate_exact(pose_, command, dt_s)
-                                            : integrate_euler(pose_, command, dt_s);
-  wheels_ = wheel_speeds_from_body(command, geometry_.wheel_base_m);
-}
-
 // ---------------------------------------------------------------------------------------------
 WheelDrive::WheelDrive(const MotorDriverParams& driver, const RobotLimits& limits, double wheel_radius_m,
                        double counts_per_wheel_rev)

@@ -81,7 +81,11 @@ GainsT<Real> scheduled_gains(Real zeta, Real g, Real v_r_mps, Real omega_r_radps
 }
 
 /// The gains in force at a sample for either mode.
-Gains gains_at(const GainMode& mode, double v_r_mps, double omega_r_radps);
+inline Gains gains_at(const GainMode& mode, double v_r_mps, double omega_r_radps) {
+  if (const auto* fixed = std::get_if<FixedGains>(&mode)) return {fixed->k1, fixed->k2, fixed->k3};
+  const auto& s = std::get<ScheduledGains>(mode);
+  return scheduled_gains(s.zeta, s.g, v_r_mps, omega_r_radps);  // Eqs. 21-22
+}
 
 /// Eqs. 13 and 17: u1 = u_r1 cos e3 + k1 e1, u2 = u_r2 + sign(u_r1) k2 e2 + k3 e3.
 template <typename Real>
@@ -121,7 +125,16 @@ class LinearTrackingController final : public TrackingController {
  public:
   explicit LinearTrackingController(GainMode mode) : mode_(mode) {}
   std::string_view name() const override { return "linear"; }
-  ControlOutput step(const ReferenceSample& reference, const Pose& measured, double dt_s) override;
+  /// Inline: a caller that holds the concrete type (a benchmark, a sweep) gets the whole step in
+  /// registers; through TrackingController it is the same code behind one virtual call.
+  ControlOutput step(const ReferenceSample& reference, const Pose& measured, double /*dt_s*/) override {
+    ControlOutput out;
+    out.error = tracking_error(reference.pose(), measured);               // Eq. 11
+    out.gains = gains_at(mode_, reference.v_mps, reference.omega_radps);  // Table 1 or Eqs. 21-22
+    out.command =
+        linear_tracking_law(reference.v_mps, reference.omega_radps, out.error, out.gains);  // Eqs. 13, 17
+    return out;
+  }
   const GainMode& mode() const { return mode_; }
 
  private:

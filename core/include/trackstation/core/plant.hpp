@@ -39,7 +39,11 @@ class IdealPlant final : public Plant {
   IdealPlant(DriveGeometry geometry, Integrator integrator = Integrator::kExact)
       : geometry_(geometry), integrator_(integrator) {}
   void reset(const Pose& pose) override;
-  void advance(const BodyVelocity& command, double dt_s) override;
+  void advance(const BodyVelocity& command, double dt_s) override {
+    pose_ = integrator_ == Integrator::kExact ? integrate_exact(pose_, command, dt_s)
+                                              : integrate_euler(pose_, command, dt_s);
+    wheels_ = wheel_speeds_from_body(command, geometry_.wheel_base_m);
+  }
   Pose measured_pose() const override { return pose_; }
   Pose true_pose() const override { return pose_; }
   WheelSpeeds measured_wheel_speeds() const override { return wheels_; }
