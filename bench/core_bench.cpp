@@ -8,18 +8,27 @@
 namespace {
 using namespace ts::core;
 
-/// One control step on the ideal plant: tracking error, gains, law, exact integration.
+/// One control step on the ideal plant: tracking error, gains, law, exact integration, as
+/// run_closed_loop steps the paper square (its 801 reference samples in turn, the plant put back at
+/// the start after each lap), without the recording. A reference held on one straight line for
+/// millions of steps would let the errors, the heading and y decay into subnormal numbers (1e-322
+/// after 1e5 steps), and the benchmark would time the FPU's subnormal assists instead of the step.
 template <typename Mode>
 void BM_IdealControlStep(benchmark::State& state) {
+  const Trajectory t = ts::core::testing::paper_square();
   LinearTrackingController controller{Mode{}};
   IdealPlant plant(DriveGeometry{});
-  plant.reset(Pose{0.0, -0.5, 0.0});
-  ReferenceSample ref{0.0, 0.0, 0.0, 0.0, 0.1, 0.0};
+  plant.reset(*t.robot_initial);
+  std::size_t k = 0;
   for (auto _ : state) {
-    const ControlOutput out = controller.step(ref, plant.measured_pose(), 0.1);
-    plant.advance(out.command, 0.1);
-    ref.t_s += 0.1;
-    ref.x_m += 0.01;
+    const ReferenceSample& ref = t.samples[k];
+    const ControlOutput out = controller.step(ref, plant.measured_pose(), t.sample_time_s);
+    if (++k < t.samples.size()) {
+      plant.advance(out.command, t.samples[k].t_s - ref.t_s);
+    } else {
+      k = 0;
+      plant.reset(*t.robot_initial);
+    }
     benchmark::DoNotOptimize(out);
   }
   state.SetItemsProcessed(state.iterations());

@@ -1,9 +1,11 @@
-// core::sincos_f and core::sinc_f (single precision, one range reduction) against the double library:
-// every float of a range around [-pi/4, pi/4] at a stride, a dense sweep to the fast limit, the
-// neighbourhoods of the multiples of pi/2 (where the reduction cancels), and the fallbacks.
+// core::sincos_f and core::sinc_f (single precision, one range reduction) against the double library,
+// then core::sincos_d and core::sinc_d (double precision) against long double: a range around
+// [-pi/4, pi/4] at a stride, a dense sweep to the fast limit, the neighbourhoods of the multiples of
+// pi/2 (where the reduction cancels), and the fallbacks.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -123,6 +125,117 @@ TEST(SincF, WithinTwoUlpOnTheSeriesThreeBeyondAndOneAtZero) {
   }
   EXPECT_LE(worst_series, 2.0) << "worst at x = " << series_at;
   EXPECT_LE(worst_quotient, 3.0) << "worst at x = " << quotient_at;
+}
+
+// ---------------------------------------------------------------------------------------------
+// core::sincos_d and core::sinc_d (double precision) against long double sinl/cosl (64-bit significand:
+// the reference's own error is under 0.001 ulp of a double).
+
+/// |got - want| in units of the double spacing at want (want rounded to double first).
+double ulp_error_d(double got, long double want) {
+  const auto w = static_cast<double>(want);
+  const double spacing = std::nextafter(std::fabs(w), std::numeric_limits<double>::infinity()) - std::fabs(w);
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - want) / spacing);
+}
+
+struct WorstD {
+  double sin_ulp = 0, cos_ulp = 0;
+  double sin_at = 0, cos_at = 0;
+  void check(double x) {
+    const SinCosT<double> sc = sincos_d(x);
+    const long double xl = x;
+    const double es = ulp_error_d(sc.sin, std::sin(xl));
+    const double ec = ulp_error_d(sc.cos, std::cos(xl));
+    if (es > sin_ulp) sin_ulp = es, sin_at = x;
+    if (ec > cos_ulp) cos_ulp = ec, cos_at = x;
+  }
+};
+
+TEST(SinCosD, WithinOneAndAHalfUlpOnTheKernelRange) {
+  // |x| <= 1 (the kernels alone up to pi/4, the reduction beyond): 2048 doubles of every binade from
+  // 2^-40 up, both signs.
+  WorstD w;
+  for (int e = -40; e < 0; ++e) {
+    const double lo = std::ldexp(1.0, e);
+    for (int i = 0; i < 2048; ++i) {
+      const double x = lo + lo * static_cast<double>(i) / 2048.0;
+      w.check(x);
+      w.check(-x);
+    }
+  }
+  EXPECT_LE(w.sin_ulp, 1.5) << "worst sin at x = " << w.sin_at;
+  EXPECT_LE(w.cos_ulp, 1.5) << "worst cos at x = " << w.cos_at;
+}
+
+TEST(SinCosD, WithinOneAndAHalfUlpToTheFastLimit) {
+  // Headings of a long run are not wrapped: a dense sweep over a few turns, a coarse one to the limit.
+  WorstD w;
+  const int n = 1'000'000;
+  for (int i = 0; i <= n; ++i) w.check((-1.0 + 2.0 * i / n) * 20.0);
+  for (int i = 0; i <= n; ++i) w.check((-1.0 + 2.0 * i / n) * kSinCosFastLimitDRad);
+  EXPECT_LE(w.sin_ulp, 1.5) << "worst sin at x = " << w.sin_at;
+  EXPECT_LE(w.cos_ulp, 1.5) << "worst cos at x = " << w.cos_at;
+}
+
+TEST(SinCosD, TinyAbsoluteErrorNextToMultiplesOfHalfPi) {
+  // Where x - k pi/2 cancels the result is as accurate as r: absolute, not relative, accuracy.
+  double worst = 0, at = 0;
+  for (int k = -64; k <= 64; ++k) {
+    double x = static_cast<double>(k * std::numbers::pi_v<long double> / 2);
+    for (int i = 0; i < 20; ++i) x = std::nextafter(x, -1e9);
+    for (int i = 0; i < 41; ++i, x = std::nextafter(x, 1e9)) {
+      const SinCosT<double> sc = sincos_d(x);
+      const long double xl = x;
+      const double e = static_cast<double>(
+          std::max(std::fabs(sc.sin - std::sin(xl)), std::fabs(sc.cos - std::cos(xl))));
+      if (e > worst) worst = e, at = x;
+    }
+  }
+  EXPECT_LE(worst, 1e-25) << "worst at x = " << at;
+}
+
+TEST(SinCosD, ExactAtZeroAndSignsByQuadrant) {
+  EXPECT_EQ(sincos_d(0.0).sin, 0.0);
+  EXPECT_EQ(sincos_d(0.0).cos, 1.0);
+  const double q = std::numbers::pi / 4.0;
+  for (int k = -8; k <= 8; ++k) {
+    const double x = k * 2.0 * q + q;  // the middle of each quadrant
+    const SinCosT<double> sc = sincos_d(x);
+    EXPECT_EQ(std::signbit(sc.sin), std::sin(x) < 0) << "x = " << x;
+    EXPECT_EQ(std::signbit(sc.cos), std::cos(x) < 0) << "x = " << x;
+  }
+}
+
+TEST(SinCosD, BeyondTheLimitAndNonFiniteFallBackToTheLibrary) {
+  for (const double x : {kSinCosFastLimitDRad * 1.5, -1.0e9, 3.0e300}) {
+    EXPECT_EQ(sincos_d(x).sin, std::sin(x)) << "x = " << x;
+    EXPECT_EQ(sincos_d(x).cos, std::cos(x)) << "x = " << x;
+  }
+  EXPECT_TRUE(std::isnan(sincos_d(std::numeric_limits<double>::quiet_NaN()).sin));
+  EXPECT_TRUE(std::isnan(sincos_d(std::numeric_limits<double>::infinity()).cos));
+}
+
+TEST(SincD, WithinOneAndAHalfUlpOnTheSeriesTwoBeyondAndOneAtZero) {
+  EXPECT_EQ(sinc_d(0.0), 1.0);
+  double worst_series = 0, worst_quotient = 0;
+  double series_at = 0, quotient_at = 0;
+  for (int i = -200000; i <= 200000; ++i) {
+    const double x = i * 1.0e-5;  // |x| <= 2: the series, then sin x / x
+    if (x == 0.0) continue;
+    const long double xl = x;
+    const double e = ulp_error_d(sinc_d(x), std::sin(xl) / xl);
+    if (std::fabs(x) <= std::numbers::pi / 4) {
+      if (e > worst_series) worst_series = e, series_at = x;
+    } else if (e > worst_quotient) {
+      worst_quotient = e, quotient_at = x;
+    }
+  }
+  for (int e = -60; e < -10; ++e) {  // small arcs: 1 - x^2/6 and beyond
+    const double x = std::ldexp(1.3, e);
+    EXPECT_LE(ulp_error_d(sinc_d(x), std::sin(static_cast<long double>(x)) / x), 1.0) << "x = " << x;
+  }
+  EXPECT_LE(worst_series, 1.5) << "worst at x = " << series_at;
+  EXPECT_LE(worst_quotient, 2.0) << "worst at x = " << quotient_at;
 }
 
 }  // namespace

@@ -92,15 +92,17 @@ template <typename Real>
 BodyVelocityT<Real> linear_tracking_law(Real v_r_mps, Real omega_r_radps, TrackingErrorT<Real> e,
                                         GainsT<Real> k) {
   using std::cos;
-  const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
-  const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
-  Real cos_e3;
   if constexpr (std::is_same_v<Real, double>) {
-    cos_e3 = sincos_d(e.e3_rad).cos;  // inline (sincos.hpp)
+    // The same sums, ordered for a closed loop: e1 and e2 come last (they wait for the measured
+    // pose's rotation), e3's terms before them; cos e3 inline (sincos.hpp).
+    const Real feedforward_v = v_r_mps * sincos_d(e.e3_rad).cos;
+    const Real feedforward_w = omega_r_radps + k.k3 * e.e3_rad;
+    return {feedforward_v + k.k1 * e.e1_m, feedforward_w + (sign_of(v_r_mps) * k.k2) * e.e2_m};
   } else {
-    cos_e3 = cos(e.e3_rad);
+    const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
+    const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
+    return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};            // Eq. 13
   }
-  return {v_r_mps * cos_e3 - v1, omega_r_radps - v2};  // Eq. 13
 }
 
 struct ControlOutput {

@@ -94,9 +94,10 @@ PoseT<Real> arc_increment(Real theta_rad, BodyVelocityT<Real> body, Real dt_s) {
     // (sincos.hpp). The heading's sine and cosine by angle addition from theta's and the half
     // increment's: theta is known before the command, so only the short kernels of the small half
     // angle wait for it (in a closed loop the step is a chain of dependent operations).
-    const Real sinc = sinc_d(half);
+    const Real half_now = body.omega_radps * (dt_s / Real(2));  // = half, one multiplication sooner
+    const Real sinc = sinc_d(half_now);
     const SinCosT<double> t = sincos_d(theta_rad);
-    const SinCosT<double> h = sincos_d(half);
+    const SinCosT<double> h = sincos_d(half_now);
     const Real cos_heading = t.cos * h.cos - t.sin * h.sin;
     const Real sin_heading = t.sin * h.cos + t.cos * h.sin;
     return {ds * sinc * cos_heading, ds * sinc * sin_heading, dtheta};

@@ -23,7 +23,7 @@
 //   reduction  the same, in double: pi/2 = P1 + P1t, P1 its first 33 bits (k P1 and x - k P1 exact for
 //              |k| < 2^20), P1t the next 53 (fdlibm's pio2_1, pio2_1t); k rounded with the 1.5 * 2^52
 //              shift (no SSE4.1 rounding instruction needed);
-//   kernels    fdlibm's minimax polynomials (k_sin.c to r^13, k_cos.c to r^14, each under 1 ulp on
+//   kernels    fdlibm's minimax polynomials (k_sin.c to r^13, k_cos.c to r^14, under 1 ulp on
 //              |r| <= pi/4; Sun Microsystems, "Permission to use, copy, modify, and distribute this
 //              software is freely granted, provided that this notice is preserved").
 //
@@ -103,19 +103,22 @@ inline constexpr double kPio2LoD = 6.07710050650619224932e-11;   // pi/2 - kPio2
 inline constexpr double kTwoOverPiD = 6.36619772367581382433e-01;
 inline constexpr double kRoundShiftD = 6755399441055744.0;  // 1.5 * 2^52: (q + it) - it rounds q to an integer
 
-/// sin r - r over r^3, with z = r^2 (fdlibm k_sin.c): S1 + z (S2 + z (S3 + ...)).
+// The kernels' polynomials are evaluated in Estrin's scheme (pairs, then powers of z) rather than by
+// Horner's rule: the same terms, a shorter chain of dependent operations (8 and 9 instead of 10).
+
+/// sin r - r over r^3, with z = r^2 (fdlibm k_sin.c): S1 + S2 z + ... + S6 z^5.
 inline double sin_poly_d(double z) {
   constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
                    S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
                    S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  const double w = z * z;
-  const double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-  return S1 + z * r;
+  const double z2 = z * z;
+  const double z4 = z2 * z2;
+  return ((S1 + z * S2) + z2 * (S3 + z * S4)) + z4 * (S5 + z * S6);
 }
 /// sin r for |r| <= pi/4.
 inline double sin_kernel_d(double r) {
   const double z = r * r;
-  return r + z * r * sin_poly_d(z);
+  return r + (r * z) * sin_poly_d(z);
 }
 /// cos r for |r| <= pi/4 (fdlibm k_cos.c: 1 - z/2 split so that the rounding of 1 - z/2 is recovered).
 inline double cos_kernel_d(double r) {
@@ -123,11 +126,12 @@ inline double cos_kernel_d(double r) {
                    C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
                    C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   const double z = r * r;
-  const double w = z * z;
-  const double p = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+  const double z2 = z * z;
+  const double z4 = z2 * z2;
+  const double q = ((C1 + z * C2) + z2 * (C3 + z * C4)) + z4 * (C5 + z * C6);  // (cos r - 1 + z/2) / z^2
   const double hz = 0.5 * z;
   const double one_less = 1.0 - hz;
-  return one_less + (((1.0 - one_less) - hz) + z * p);
+  return one_less + (((1.0 - one_less) - hz) + z2 * q);
 }
 }  // namespace detail
 
