@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 
@@ -167,18 +169,21 @@ TEST(SinCosD, WithinOneAndAHalfUlpOnTheKernelRange) {
   EXPECT_LE(w.cos_ulp, 1.5) << "worst cos at x = " << w.cos_at;
 }
 
-TEST(SinCosD, WithinOneAndAHalfUlpToTheFastLimit) {
+TEST(SinCosD, WithinTwoUlpToTheFastLimit) {
   // Headings of a long run are not wrapped: a dense sweep over a few turns, a coarse one to the limit.
   WorstD w;
   const int n = 1'000'000;
   for (int i = 0; i <= n; ++i) w.check((-1.0 + 2.0 * i / n) * 20.0);
   for (int i = 0; i <= n; ++i) w.check((-1.0 + 2.0 * i / n) * kSinCosFastLimitDRad);
-  EXPECT_LE(w.sin_ulp, 1.5) << "worst sin at x = " << w.sin_at;
-  EXPECT_LE(w.cos_ulp, 1.5) << "worst cos at x = " << w.cos_at;
+  EXPECT_LE(w.sin_ulp, 2.0) << "worst sin at x = " << w.sin_at;
+  EXPECT_LE(w.cos_ulp, 2.0) << "worst cos at x = " << w.cos_at;
+  std::printf("[ sincos_d] worst %.3f ulp (sin, x = %.17g), %.3f ulp (cos, x = %.17g)\n", w.sin_ulp, w.sin_at,
+              w.cos_ulp, w.cos_at);
 }
 
 TEST(SinCosD, TinyAbsoluteErrorNextToMultiplesOfHalfPi) {
-  // Where x - k pi/2 cancels the result is as accurate as r: absolute, not relative, accuracy.
+  // Where x - k pi/2 cancels the result is as accurate as r: absolute, not relative, accuracy, the error
+  // of k (pi/2 - P1t) growing with k; divided by |k| + 1 here.
   double worst = 0, at = 0;
   for (int k = -64; k <= 64; ++k) {
     double x = static_cast<double>(k * std::numbers::pi_v<long double> / 2);
@@ -186,12 +191,13 @@ TEST(SinCosD, TinyAbsoluteErrorNextToMultiplesOfHalfPi) {
     for (int i = 0; i < 41; ++i, x = std::nextafter(x, 1e9)) {
       const SinCosT<double> sc = sincos_d(x);
       const long double xl = x;
-      const double e = static_cast<double>(
-          std::max(std::fabs(sc.sin - std::sin(xl)), std::fabs(sc.cos - std::cos(xl))));
+      const double e =
+          static_cast<double>(std::max(std::fabs(sc.sin - std::sin(xl)), std::fabs(sc.cos - std::cos(xl)))) /
+          (std::abs(k) + 1);
       if (e > worst) worst = e, at = x;
     }
   }
-  EXPECT_LE(worst, 1e-25) << "worst at x = " << at;
+  EXPECT_LE(worst, 2e-26) << "worst at x = " << at;
 }
 
 TEST(SinCosD, ExactAtZeroAndSignsByQuadrant) {

@@ -27,10 +27,11 @@
 //              |r| <= pi/4; Sun Microsystems, "Permission to use, copy, modify, and distribute this
 //              software is freely granted, provided that this notice is preserved").
 //
-// Accuracy (tests/core/sincos_test.cpp, against long double sinl/cosl): within 1.5 ulp for
-// |x| <= kSinCosFastLimitDRad; next to the multiples of pi/2 (where r cancels) the error is that of r,
-// under 1e-25 absolute. Beyond the limit, and for inf/NaN, std::sin and std::cos. sinc_d: the series
-// (1.5 ulp) on |x| <= pi/4, sin x / x beyond. Pure functions, no state; radians.
+// Accuracy (tests/core/sincos_test.cpp, against long double sinl/cosl): within 1.5 ulp for |x| <= 1,
+// within 2 ulp (1.5 measured) up to kSinCosFastLimitDRad (r's rounding adds to the kernels'); next to the
+// multiples of pi/2 (where r cancels) the error is that of r, absolute: under 2e-26 (|k| + 1). Beyond the
+// limit, and for inf/NaN, std::sin and std::cos. sinc_d: the series (1.5 ulp) on |x| <= pi/4, sin x / x
+// beyond. Pure functions, no state; radians.
 
 #include <cmath>
 #include <cstdint>
@@ -98,10 +99,10 @@ inline float sinc_f(float x) {
 inline constexpr double kSinCosFastLimitDRad = 1.0e5;
 
 namespace detail {
-inline constexpr double kPio2HiD = 1.57079632673412561417e+00;   // first 33 bits of pi/2
-inline constexpr double kPio2LoD = 6.07710050650619224932e-11;   // pi/2 - kPio2HiD
+inline constexpr double kPio2HiD = 1.57079632673412561417e+00;  // first 33 bits of pi/2
+inline constexpr double kPio2LoD = 6.07710050650619224932e-11;  // pi/2 - kPio2HiD
 inline constexpr double kTwoOverPiD = 6.36619772367581382433e-01;
-inline constexpr double kRoundShiftD = 6755399441055744.0;  // 1.5 * 2^52: (q + it) - it rounds q to an integer
+inline constexpr double kRoundShiftD = 6755399441055744.0;  // 1.5 * 2^52: (q + it) - it rounds q
 
 // The kernels' polynomials are evaluated in Estrin's scheme (pairs, then powers of z) rather than by
 // Horner's rule: the same terms, a shorter chain of dependent operations (8 and 9 instead of 10).
