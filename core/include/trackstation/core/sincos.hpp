@@ -22,7 +22,7 @@
 //
 //   reduction  the same, in double: pi/2 = P1 + P1t, P1 its first 33 bits (k P1 and x - k P1 exact for
 //              |k| < 2^20), P1t the next 53 (fdlibm's pio2_1, pio2_1t); k rounded with the 1.5 * 2^52
-//              shift (no SSE4.1 rounding instruction needed);
+//              shift (no SSE4.1 rounding instruction needed); none on |x| <= pi/4;
 //   kernels    fdlibm's minimax polynomials (k_sin.c to r^13, k_cos.c to r^14, under 1 ulp on
 //              |r| <= pi/4; Sun Microsystems, "Permission to use, copy, modify, and distribute this
 //              software is freely granted, provided that this notice is preserved").
