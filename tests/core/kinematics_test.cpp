@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -70,6 +71,30 @@ TEST(Kinematics, ExactIntegrationOfStraightLineAndTinyOmega) {
   EXPECT_NEAR(a.x_m, std::sin(w) / w, 1e-14);
   EXPECT_NEAR(a.y_m, 2 * std::sin(w / 2) * std::sin(w / 2) / w,
               1e-14);  // (1 - cos w) / w without cancellation
+}
+
+TEST(Kinematics, ExactIncrementMatchesTheDirectArcFormulaEverywhere) {
+  // The double increment takes the heading's sine and cosine by angle addition (sincos.hpp): against the
+  // direct formula ds sinc(dtheta/2) (cos, sin)(theta + dtheta/2) in long double, over headings of
+  // several turns either way (unwrapped, as a long run's), arcs of either sense up to a half turn a
+  // step, both directions.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> theta(-30.0, 30.0), v(-1.0, 1.0), w(-15.0, 15.0);
+  double worst = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double th = theta(rng);
+    const BodyVelocity body{v(rng), i % 4 == 0 ? w(rng) * 1e-6 : w(rng)};
+    const double dt = 0.1;
+    const Pose d = arc_increment(th, body, dt);
+    const long double half = static_cast<long double>(body.omega_radps) * dt / 2;
+    const long double sinc = half == 0 ? 1.0L : std::sin(half) / half;
+    const long double chord = static_cast<long double>(body.v_mps) * dt * sinc;
+    const long double heading = th + half;
+    worst = std::max({worst, static_cast<double>(std::fabs(d.x_m - chord * std::cos(heading))),
+                      static_cast<double>(std::fabs(d.y_m - chord * std::sin(heading)))});
+    EXPECT_DOUBLE_EQ(d.theta_rad, body.omega_radps * dt);
+  }
+  EXPECT_LE(worst, 1e-16);  // chords of at most 0.1 m: a few ulp
 }
 
 TEST(Kinematics, EulerConvergesToExactAsStepShrinks) {
