@@ -95,9 +95,10 @@ PoseT<Real> arc_increment(Real theta_rad, BodyVelocityT<Real> body, Real dt_s) {
     // increment's: theta is known before the command, so only the short kernels of the small half
     // angle wait for it (in a closed loop the step is a chain of dependent operations).
     const Real half_now = body.omega_radps * (dt_s / Real(2));  // = half, one multiplication sooner
-    const Real sinc = sinc_d(half_now);
     const SinCosT<double> t = sincos_d(theta_rad);
     const SinCosT<double> h = sincos_d(half_now);
+    // sinc_d's own branches, sharing h beyond pi/4 (a smaller step: the compiler inlines more of it).
+    const Real sinc = abs(half_now) <= Real(0.78539816339744828) ? sinc_d(half_now) : h.sin / half_now;
     const Real cos_heading = t.cos * h.cos - t.sin * h.sin;
     const Real sin_heading = t.sin * h.cos + t.cos * h.sin;
     return {ds * sinc * cos_heading, ds * sinc * sin_heading, dtheta};
