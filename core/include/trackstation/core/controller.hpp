@@ -6,6 +6,7 @@
 // control task). step() does not allocate.
 
 #include <string_view>
+#include <type_traits>
 #include <variant>
 
 #include "trackstation/core/angles.hpp"
@@ -30,9 +31,15 @@ TrackingErrorT<Real> tracking_error(PoseT<Real> reference, PoseT<Real> robot) {
   using std::sin;
   const Real dx = reference.x_m - robot.x_m;
   const Real dy = reference.y_m - robot.y_m;
-  const Real c = cos(robot.theta_rad);
-  const Real s = sin(robot.theta_rad);
-  return {c * dx + s * dy, -s * dx + c * dy, wrap_to_pi(reference.theta_rad - robot.theta_rad)};
+  const Real e3 = wrap_to_pi(reference.theta_rad - robot.theta_rad);
+  if constexpr (std::is_same_v<Real, double>) {
+    const SinCosT<double> h = sincos_d(robot.theta_rad);  // inline, one reduction (sincos.hpp)
+    return {h.cos * dx + h.sin * dy, -h.sin * dx + h.cos * dy, e3};
+  } else {
+    const Real c = cos(robot.theta_rad);
+    const Real s = sin(robot.theta_rad);
+    return {c * dx + s * dy, -s * dx + c * dy, e3};
+  }
 }
 
 template <typename Real>
@@ -74,16 +81,28 @@ GainsT<Real> scheduled_gains(Real zeta, Real g, Real v_r_mps, Real omega_r_radps
 }
 
 /// The gains in force at a sample for either mode.
-Gains gains_at(const GainMode& mode, double v_r_mps, double omega_r_radps);
+inline Gains gains_at(const GainMode& mode, double v_r_mps, double omega_r_radps) {
+  if (const auto* fixed = std::get_if<FixedGains>(&mode)) return {fixed->k1, fixed->k2, fixed->k3};
+  const auto& s = std::get<ScheduledGains>(mode);
+  return scheduled_gains(s.zeta, s.g, v_r_mps, omega_r_radps);  // Eqs. 21-22
+}
 
 /// Eqs. 13 and 17: u1 = u_r1 cos e3 + k1 e1, u2 = u_r2 + sign(u_r1) k2 e2 + k3 e3.
 template <typename Real>
 BodyVelocityT<Real> linear_tracking_law(Real v_r_mps, Real omega_r_radps, TrackingErrorT<Real> e,
                                         GainsT<Real> k) {
   using std::cos;
-  const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
-  const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
-  return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};            // Eq. 13
+  if constexpr (std::is_same_v<Real, double>) {
+    // The same sums, ordered for a closed loop: e1 and e2 come last (they wait for the measured
+    // pose's rotation), e3's terms before them; cos e3 inline (sincos.hpp).
+    const Real feedforward_v = v_r_mps * sincos_d(e.e3_rad).cos;
+    const Real feedforward_w = omega_r_radps + k.k3 * e.e3_rad;
+    return {feedforward_v + k.k1 * e.e1_m, feedforward_w + (sign_of(v_r_mps) * k.k2) * e.e2_m};
+  } else {
+    const Real v1 = -k.k1 * e.e1_m;                                       // Eq. 17, first row
+    const Real v2 = -sign_of(v_r_mps) * k.k2 * e.e2_m - k.k3 * e.e3_rad;  // Eq. 17, second row
+    return {v_r_mps * cos(e.e3_rad) - v1, omega_r_radps - v2};            // Eq. 13
+  }
 }
 
 struct ControlOutput {
@@ -108,7 +127,16 @@ class LinearTrackingController final : public TrackingController {
  public:
   explicit LinearTrackingController(GainMode mode) : mode_(mode) {}
   std::string_view name() const override { return "linear"; }
-  ControlOutput step(const ReferenceSample& reference, const Pose& measured, double dt_s) override;
+  /// Inline: a caller that holds the concrete type (a benchmark, a sweep) gets the whole step in
+  /// registers; through TrackingController it is the same code behind one virtual call.
+  ControlOutput step(const ReferenceSample& reference, const Pose& measured, double /*dt_s*/) override {
+    ControlOutput out;
+    out.error = tracking_error(reference.pose(), measured);               // Eq. 11
+    out.gains = gains_at(mode_, reference.v_mps, reference.omega_radps);  // Table 1 or Eqs. 21-22
+    out.command =
+        linear_tracking_law(reference.v_mps, reference.omega_radps, out.error, out.gains);  // Eqs. 13, 17
+    return out;
+  }
   const GainMode& mode() const { return mode_; }
 
  private:

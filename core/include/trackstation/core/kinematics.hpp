@@ -89,6 +89,19 @@ PoseT<Real> arc_increment(Real theta_rad, BodyVelocityT<Real> body, Real dt_s) {
     const Real chord = ds * sinc_f(half);
     const SinCosT<float> h = sincos_f(heading);
     return {chord * h.cos, chord * h.sin, dtheta};
+  } else if constexpr (std::is_same_v<Real, double>) {
+    // Double precision (the ideal plant, the robot plant's truth, trajectories), inline
+    // (sincos.hpp). The heading's sine and cosine by angle addition from theta's and the half
+    // increment's: theta is known before the command, so only the short kernels of the small half
+    // angle wait for it (in a closed loop the step is a chain of dependent operations).
+    const Real half_now = body.omega_radps * (dt_s / Real(2));  // = half, one multiplication sooner
+    const SinCosT<double> t = sincos_d(theta_rad);
+    const SinCosT<double> h = sincos_d(half_now);
+    // sinc_d's own branches, sharing h beyond pi/4 (a smaller step: the compiler inlines more of it).
+    const Real sinc = abs(half_now) <= Real(0.78539816339744828) ? sinc_d(half_now) : h.sin / half_now;
+    const Real cos_heading = t.cos * h.cos - t.sin * h.sin;
+    const Real sin_heading = t.sin * h.cos + t.cos * h.sin;
+    return {ds * sinc * cos_heading, ds * sinc * sin_heading, dtheta};
   } else {
     const Real sinc = abs(half) < Real(1e-4) ? Real(1) - half * half / Real(6) : sin(half) / half;
     return {ds * sinc * cos(heading), ds * sinc * sin(heading), dtheta};
