@@ -15,12 +15,12 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "trackstation/core/huge_pages.hpp"
 #include "trackstation/core/kinematics.hpp"
 #include "trackstation/core/metrics.hpp"
 #include "trackstation/formats/errors.hpp"
 #include "trackstation/formats/profile_file.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
-#include "trackstation/logs/huge_pages.hpp"
 #include "trackstation/logs/log_reader.hpp"
 #include "trackstation/ui/report.hpp"
 
@@ -89,8 +89,8 @@ LoadedLog loaded_log(logs::LogContents contents, const QString& path, bool keep_
   // Samples: the simulate columns; absent ones derived where the others determine them.
   core::RunResult& r = out.result;
   r.controller = "linear";
-  logs::reserve_huge(r.samples, c.telemetry.size());
-  if (keep_raw_samples) logs::reserve_huge(out.raw_samples, c.telemetry.size());
+  core::reserve_huge(r.samples, c.telemetry.size());
+  if (keep_raw_samples) core::reserve_huge(out.raw_samples, c.telemetry.size());
   for (const logs::TelemetryRecord& t : c.telemetry) {
     core::RunSample s;
     s.reference = {t.t, t.x_ref, t.y_ref, t.theta_ref, t.v_ref, t.omega_ref};

@@ -1,5 +1,7 @@
 #include "trackstation/core/runner.hpp"
 
+#include "trackstation/core/huge_pages.hpp"
+
 namespace ts::core {
 
 RunResult run_closed_loop(const Trajectory& trajectory, TrackingController& controller, Plant& plant,
@@ -7,7 +9,7 @@ RunResult run_closed_loop(const Trajectory& trajectory, TrackingController& cont
   RunResult result;
   result.controller = std::string(controller.name());
   result.segments = trajectory.segments;
-  result.samples.reserve(trajectory.samples.size());
+  reserve_huge(result.samples, trajectory.samples.size());
   controller.reset();
   plant.reset(initial_pose);
   const double dt = trajectory.sample_time_s;

@@ -1,5 +1,7 @@
 #include "trackstation/core/trajectory.hpp"
 
+#include "trackstation/core/huge_pages.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -124,7 +126,7 @@ Trajectory sample_segments(const SegmentPath& path, double sample_time_s) {
   const double total_s = t_s;
 
   const std::size_t n = last_index(total_s, sample_time_s);
-  out.samples.reserve(n + 1);
+  reserve_huge(out.samples, n + 1);
   std::size_t piece = 0;
   for (std::size_t k = 0; k <= n; ++k) {
     const double t = static_cast<double>(k) * sample_time_s;
@@ -179,7 +181,7 @@ Trajectory sample_curve(const ParametricCurve& curve, double sample_time_s, Driv
   Trajectory out;
   out.sample_time_s = sample_time_s;
   const std::size_t n = last_index(t1 - t0, sample_time_s);
-  out.samples.reserve(n + 1);
+  reserve_huge(out.samples, n + 1);
   double previous_theta =
       placement.frame.theta_rad + (direction == DrivingDirection::kReverse ? std::numbers::pi : 0.0);
   bool first = true;

@@ -9,6 +9,7 @@
 
 #include <QFile>
 
+#include "trackstation/core/huge_pages.hpp"
 #include "trackstation/formats/json_reader.hpp"
 #include "trackstation/formats/trajectory_file.hpp"
 
@@ -108,7 +109,7 @@ core::TableCurve parse_table_csv(std::string_view csv_text, const std::string& p
       for (std::size_t at = text.find('\n', begin); at != std::string_view::npos;
            at = text.find('\n', at + 1))
         ++remaining_lines;
-      rows.reserve(remaining_lines);
+      core::reserve_huge(rows, remaining_lines);
       continue;
     }
 

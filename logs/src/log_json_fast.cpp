@@ -8,7 +8,7 @@
 #include <QByteArray>
 #include <QJsonDocument>
 
-#include "trackstation/logs/huge_pages.hpp"
+#include "trackstation/core/huge_pages.hpp"
 #include "trackstation/logs/log_json.hpp"
 
 namespace ts::logs {
@@ -256,7 +256,7 @@ const char* for_each_member(const char* p, const char* end, OnMember&& on_member
 /// [[t, x, y, theta, v, omega], ...] with numbers or nulls (-> kAbsent), as decode_header reads it.
 std::optional<std::vector<TrajectoryPoint>> parse_samples(const char* p, const char* end) {
   std::vector<TrajectoryPoint> out;
-  reserve_huge(out, static_cast<std::size_t>(end - p) / 40);
+  core::reserve_huge(out, static_cast<std::size_t>(end - p) / 40);
   if (p >= end || *p != '[') return std::nullopt;
   ++p;
   skip_ws(p, end);

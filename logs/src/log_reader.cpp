@@ -13,7 +13,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 
-#include "trackstation/logs/huge_pages.hpp"
+#include "trackstation/core/huge_pages.hpp"
 #include "trackstation/logs/log_json.hpp"
 #include "trackstation/logs/mcap_format.hpp"
 
@@ -148,7 +148,7 @@ Predecoded predecode(const std::uint8_t* data, std::uint64_t size, unsigned thre
                             static_cast<std::size_t>(length - kMessageFields));
   };
   const std::size_t n = pre.offsets.size();
-  reserve_huge(pre.records, n);
+  core::reserve_huge(pre.records, n);
   pre.records.resize(n);
   pre.ok.resize(n);
   constexpr std::size_t kChunk = 4096;
@@ -216,7 +216,7 @@ class Reader {
     }
     // Capacity for the telemetry up front: one growth-and-copy of 100 MB less for an hour at
     // 100 Hz. A guess (no message is shorter than this); untouched capacity costs no memory pages.
-    if (!pre_) reserve_huge(out_.telemetry, static_cast<std::size_t>(size_ / 400));
+    if (!pre_) core::reserve_huge(out_.telemetry, static_cast<std::size_t>(size_ / 400));
     std::uint64_t pos = mcap::kMagic.size();
     while (pos < size_) {
       if (footer_seen_) {
@@ -528,9 +528,9 @@ LogContents read_log(const QString& path, const ReadOptions& options) {
   // file mapping cost more than the copy (an hour's 285 MB: 0.5 s of CPU to read instead of 0.67
   // s). And a log cut short while it is read reads as cut off. Without them: one mapping (copying
   // into 4 KiB pages would cost 1.8 s), parsed in place.
-  if (size > 0 && huge_pages_available()) {
+  if (size > 0 && core::huge_pages_available()) {
     QByteArray bytes(size, Qt::Uninitialized);
-    advise_huge_pages(bytes.data(), static_cast<std::size_t>(size));
+    core::advise_huge_pages(bytes.data(), static_cast<std::size_t>(size));
     qint64 got = 0;
     while (got < size) {
       const qint64 n = file.read(bytes.data() + got, size - got);

@@ -14,6 +14,7 @@ add_executable(ts_core_tests
   scenarios_test.cpp
   sweep_test.cpp
   sincos_test.cpp
+  huge_pages_test.cpp
 )
 target_link_libraries(ts_core_tests PRIVATE ts::core ts::fixtures GTest::gtest_main)
 ts_set_warnings(ts_core_tests)

@@ -1,9 +1,9 @@
 #pragma once
-// reserve_huge: a vector's capacity for a long log's data (an hour at 100 Hz: 86 MB of telemetry,
-// 78 MB of run samples), backed by transparent huge pages where the kernel offers them (Linux, THP
-// "madvise" or "always"): 2 MiB pages instead of about 20,000 first-touch faults of 4 KiB each,
-// which cost a report more CPU than decoding that data. Elsewhere, and for small vectors, a plain
-// reserve. Thread: any.
+// reserve_huge: a vector's capacity for a long run's or log's data (an hour at 100 Hz: 86 MB of
+// telemetry, 78 MB of run samples; a 90,000-step simulation: 20 MB), backed by transparent huge pages where
+// the kernel offers them (Linux, THP "madvise" or "always"): 2 MiB pages instead of about 20,000 first-touch
+// faults of 4 KiB each, which cost a report more CPU than decoding that data, and a long simulation more than
+// its steps. Elsewhere, and for small vectors, a plain reserve. Thread: any.
 
 #include <cstddef>
 #include <cstdint>
@@ -15,7 +15,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace ts::logs {
+namespace ts::core {
 
 /// Whether advised memory gets huge pages: transparent huge pages "always" or "madvise" (read once).
 inline bool huge_pages_available() {
@@ -55,4 +55,4 @@ void reserve_huge(std::vector<T>& v, std::size_t n) {
   if (n * sizeof(T) >= (std::size_t{4} << 20)) advise_huge_pages(v.data(), n * sizeof(T));
 }
 
-}  // namespace ts::logs
+}  // namespace ts::core
