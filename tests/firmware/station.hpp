@@ -15,6 +15,7 @@
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/upload.hpp"
+#include "wire_samples.hpp"
 
 namespace ts::firmware::testing {
 
@@ -214,15 +215,5 @@ class Station {
   std::map<std::uint32_t, link::TelemetryPose> pose_;
   std::map<std::uint32_t, link::TelemetryControl> control_;
 };
-
-/// Station-side conversion of a core trajectory to the upload's wire samples (t = index * Ts).
-inline std::vector<link::TrajectorySampleWire> wire_samples(const core::Trajectory& t) {
-  std::vector<link::TrajectorySampleWire> out;
-  for (const core::ReferenceSample& s : t.samples) {
-    out.push_back({static_cast<float>(s.x_m), static_cast<float>(s.y_m), static_cast<float>(s.theta_rad),
-                   static_cast<float>(s.v_mps), static_cast<float>(s.omega_radps)});
-  }
-  return out;
-}
 
 }  // namespace ts::firmware::testing

@@ -24,11 +24,12 @@
 #include <vector>
 
 #include "child_process.hpp"
-#include "trackstation/core/trajectory.hpp"
+#include "trackstation/fixtures/paper_paths.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/station/core/station_link.hpp"
 #include "trackstation/link/upload.hpp"
+#include "wire_samples.hpp"
 
 namespace {
 
@@ -198,18 +199,9 @@ struct Sim {
   static inline int count = 0;
 };
 
-/// The paper's square (Section V): 2 m sides at 0.1 m/s, instant heading changes, Ts = 0.1 s.
+/// The paper's square (Section V) as the upload's wire samples.
 std::vector<link::TrajectorySampleWire> paper_square() {
-  namespace core = ts::core;
-  core::SegmentPath square{{0, 0, 0},
-                           {core::Straight{0.1, 20}, core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
-                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
-                            core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20}}};
-  std::vector<link::TrajectorySampleWire> samples;
-  for (const auto& r : core::sample_segments(square, 0.1).samples)
-    samples.push_back({static_cast<float>(r.x_m), static_cast<float>(r.y_m), static_cast<float>(r.theta_rad),
-                       static_cast<float>(r.v_mps), static_cast<float>(r.omega_radps)});
-  return samples;
+  return ts::firmware::testing::wire_samples(ts::core::testing::paper_square());
 }
 
 /// A takes the robot, uploads the paper square and starts it (the robot 0.5 m right of the start).

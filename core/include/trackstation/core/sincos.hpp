@@ -44,6 +44,24 @@ struct SinCosT {
   Real cos{0};
 };
 
+namespace detail {
+/// sin x and cos x from the kernels' s = sin r, c = cos r, where x = k pi/2 + r: the quadrant k mod 4
+/// swaps and negates them.
+template <typename Real>
+SinCosT<Real> by_quadrant(std::uint32_t k, Real s, Real c) {
+  switch (k & 3u) {
+    case 0:
+      return {s, c};
+    case 1:
+      return {c, -s};
+    case 2:
+      return {-s, -c};
+    default:
+      return {-c, s};
+  }
+}
+}  // namespace detail
+
 /// Below this |x| [rad] sincos_f reduces by itself (128 quarter turns: k P1 stays exact).
 inline constexpr float kSinCosFastLimitRad = 201.0f;
 
@@ -75,16 +93,7 @@ inline SinCosT<float> sincos_f(float x) {
   const float z = r * r;
   const float s = r + r * z * detail::sin_poly(z);
   const float c = (1.0f - 0.5f * z) + z * z * detail::cos_poly(z);
-  switch (static_cast<std::uint32_t>(k) & 3u) {
-    case 0:
-      return {s, c};
-    case 1:
-      return {c, -s};
-    case 2:
-      return {-s, -c};
-    default:
-      return {-c, s};
-  }
+  return detail::by_quadrant(static_cast<std::uint32_t>(k), s, c);
 }
 
 /// sin(x) / x in single precision (1 at 0), the arc's chord factor.
@@ -155,16 +164,7 @@ inline SinCosT<double> sincos_d(double x) {
   const double r = (x - kd * detail::kPio2HiD) - kd * detail::kPio2LoD;
   const double s = detail::sin_kernel_d(r);
   const double c = detail::cos_kernel_d(r);
-  switch (static_cast<std::uint64_t>(k) & 3u) {
-    case 0:
-      return {s, c};
-    case 1:
-      return {c, -s};
-    case 2:
-      return {-s, -c};
-    default:
-      return {-c, s};
-  }
+  return detail::by_quadrant(static_cast<std::uint32_t>(static_cast<std::uint64_t>(k)), s, c);
 }
 
 /// sin(x) / x in double precision (1 at 0), the arc's chord factor.
