@@ -17,8 +17,7 @@ gtest_discover_tests(ts_robot_sim_tests DISCOVERY_TIMEOUT 60)
 # Two stations on one robot's radio channel over trackstation-robot-sim's two ptys (--second-link),
 # with the station core (StationLink); `trackstation run` refused while another station holds the robot.
 add_executable(ts_two_stations_tests two_stations_test.cpp)
-target_link_libraries(ts_two_stations_tests PRIVATE ts::station_core ts::link_protocol ts::core ts::fixtures
-  GTest::gtest_main)
+target_link_libraries(ts_two_stations_tests PRIVATE ts::station_core ts::link_protocol ts::core GTest::gtest_main)
 target_compile_definitions(ts_two_stations_tests PRIVATE
   TS_ROBOT_SIM="$<TARGET_FILE:trackstation-robot-sim>"
   TS_TRACKSTATION="$<TARGET_FILE:trackstation>"

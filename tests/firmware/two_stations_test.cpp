@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "child_process.hpp"
-#include "trackstation/fixtures/paper_paths.hpp"
+#include "trackstation/core/trajectory.hpp"
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/station/core/station_link.hpp"
@@ -199,9 +199,16 @@ struct Sim {
   static inline int count = 0;
 };
 
-/// The paper's square (Section V) as the upload's wire samples.
+/// The paper's square (Section V) as the upload's wire samples: 2 m sides at 0.1 m/s, instant heading
+/// changes, Ts = 0.1 s.
 std::vector<link::TrajectorySampleWire> paper_square() {
-  return ts::firmware::testing::wire_samples(ts::core::testing::paper_square());
+  namespace core = ts::core;
+  const core::SegmentPath square{
+      {0, 0, 0},
+      {core::Straight{0.1, 20}, core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
+       core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20}, core::HeadingChange{M_PI / 2},
+       core::Straight{0.1, 20}}};
+  return ts::firmware::testing::wire_samples(core::sample_segments(square, 0.1));
 }
 
 /// A takes the robot, uploads the paper square and starts it (the robot 0.5 m right of the start).
