@@ -43,7 +43,10 @@ void WheelDrive::set_step_constants(double dt_s) {
 
 void WheelDrive::step(double setpoint_radps, double dt_s) {
   prepare(dt_s);
-  advance(state_, setpoint_radps, dt_s);
+  if (driver_.kd_v_s_per_rad != 0.0)
+    advance<true>(state_, setpoint_radps, dt_s);
+  else
+    advance<false>(state_, setpoint_radps, dt_s);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,8 +1,8 @@
 #pragma once
 // One control period of a wheel-level robot, shared by RobotPlant (plant.cpp) and ScenarioPlant
 // (scenarios.cpp): the RobotBody stepped at the inner rate, odometry updated from its encoder
-// readings after every inner step (the firmware's encoder task), and the measured rim speeds of the
-// whole period from the encoder counts.
+// readings after every inner step (the firmware's encoder task; RobotBody::run_with_odometry), and the
+// measured rim speeds of the whole period from the encoder counts.
 //
 // Time is an argument (dt_s [s], inner_rate_hz [Hz]); setpoints are wheel angular speeds [rad/s]
 // carried in WheelSpeeds' left/right fields. No state of its own; the caller's thread.
@@ -33,31 +33,9 @@ WheelPeriod step_wheel_period(RobotBody& body, ArcOdometry& odometry, double inn
   const double step_dt = dt_s / steps;
   const std::int64_t left_start = body.left_reading(), right_start = body.right_reading();
   WheelPeriod period;
-  // The body runs a chunk of inner steps, then the odometry takes the chunk's encoder readings: two
-  // short loops, each with its own state in registers.
-  constexpr int kChunk = 128;
-  std::array<std::int64_t, kChunk> left_readings{}, right_readings{};
-  ArcOdometry odo = odometry;  // a local for the loop (no stores through a reference)
-  std::int64_t l0 = left_start, r0 = right_start;
-  for (int done = 0; done < steps;) {
-    const int chunk = std::min(kChunk, steps - done);
-    int i = 0;
-    body.run(
-        chunk, step_dt, [&](double time_s) { return setpoints_radps(time_s, step_dt); },
-        [&](std::int64_t left_reading, std::int64_t right_reading, bool saturated) {
-          period.saturated = period.saturated || saturated;
-          left_readings[static_cast<std::size_t>(i)] = left_reading;
-          right_readings[static_cast<std::size_t>(i)] = right_reading;
-          ++i;
-        });
-    for (std::size_t k = 0; k < static_cast<std::size_t>(chunk); ++k) {
-      odo.update(static_cast<double>(left_readings[k] - l0), static_cast<double>(right_readings[k] - r0));
-      l0 = left_readings[k];
-      r0 = right_readings[k];
-    }
-    done += chunk;
-  }
-  odometry = odo;
+  body.run_with_odometry(
+      steps, step_dt, odometry, [&](double time_s) { return setpoints_radps(time_s, step_dt); },
+      [&](std::int64_t, std::int64_t, bool saturated) { period.saturated = period.saturated || saturated; });
   const double mpc = odometry.metres_per_count();
   period.measured_mps = {static_cast<double>(body.left_reading() - left_start) * mpc / dt_s,
                          static_cast<double>(body.right_reading() - right_start) * mpc / dt_s};

@@ -1,4 +1,5 @@
-// core::ArcPose and core::ArcOdometry against integrate_exact and core::Odometry, arc for arc.
+// core::ArcPose and core::ArcOdometry against integrate_exact and core::Odometry, arc for arc; and
+// core::ArcPosePair against two ArcPoses, bit for bit.
 
 #include "trackstation/core/arc_pose.hpp"
 
@@ -6,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "trackstation/core/odometry.hpp"
@@ -112,6 +114,78 @@ TEST(ArcOdometry, AgreesWithOdometryOnTheSameCounts) {
   }
   EXPECT_EQ(w.heading_rad, 0.0);
   EXPECT_LT(w.position_m, 1e-13);
+}
+
+void expect_same_pose(const Pose& pair, const Pose& alone, int arc, const char* lane) {
+  ASSERT_EQ(pair.x_m, alone.x_m) << lane << " arc " << arc;
+  ASSERT_EQ(pair.y_m, alone.y_m) << lane << " arc " << arc;
+  ASSERT_EQ(pair.theta_rad, alone.theta_rad) << lane << " arc " << arc;
+}
+
+/// `arcs` arcs from random wheel travel on an ArcPosePair and on two ArcPoses by themselves; the pair's
+/// poses stored and compared every `store_every` arcs. turn_m sets how far the wheels' travel differs
+/// (large values give large turns).
+void expect_pair_is_two_poses(ArcPose a, ArcPose b, int arcs, double travel_m, double turn_m, int store_every,
+                              std::uint64_t seed) {
+  constexpr double kBaseA = 0.4, kBaseB = 0.37;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> travel(-travel_m, travel_m), turn(-turn_m, turn_m);
+  ArcPose pair_a = a, pair_b = b;
+  for (int done = 0; done < arcs;) {
+    ArcPosePair pair(pair_a, pair_b, kBaseA, kBaseB);
+    for (int i = 0; i < store_every && done < arcs; ++i, ++done) {
+      const double la = travel(rng), lb = travel(rng);
+      const double ra = la + turn(rng), rb = lb + turn(rng);
+      pair.advance(ArcPosePair::Pair{la, lb}, ArcPosePair::Pair{ra, rb});
+      a.advance((la + ra) / 2.0, (ra - la) / kBaseA);
+      b.advance((lb + rb) / 2.0, (rb - lb) / kBaseB);
+    }
+    pair.store();
+    expect_same_pose(pair_a.pose(), a.pose(), done, "a");
+    expect_same_pose(pair_b.pose(), b.pose(), done, "b");
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
+TEST(ArcPosePair, IsTwoArcPosesBitForBit) {
+  expect_pair_is_two_poses(ArcPose(Pose{0.5, -0.5, 0.3}), ArcPose(Pose{0.5, -0.5, 0.3}), 100000, 1e-3, 1e-4,
+                           100, 1);
+}
+
+TEST(ArcPosePair, IsTwoArcPosesWhenTheirRecomputationsFallOnDifferentArcs) {
+  // b has carried 13 arcs more than a: its recomputations come 13 arcs sooner.
+  ArcPose b(Pose{-1.0, 2.0, 3.0});
+  for (int i = 0; i < 13; ++i) b.advance(1e-3, 1e-3);
+  expect_pair_is_two_poses(ArcPose(Pose{0.5, -0.5, 0.3}), b, 20000, 1e-3, 2e-4, 77, 2);
+}
+
+TEST(ArcPosePair, IsTwoArcPosesWithLargeTurnsInEitherLane) {
+  // Turns up to 0.1 / 0.37 rad: about one arc in three takes integrate_exact's path in one lane or both.
+  expect_pair_is_two_poses(ArcPose(Pose{}), ArcPose(Pose{0.1, 0.2, -2.0}), 20000, 0.05, 0.1, 31, 3);
+}
+
+TEST(ArcPosePair, IsTwoArcPosesArcByArc) {
+  // store() after every arc: the carried count and the recomputation limit are kept across stores.
+  expect_pair_is_two_poses(ArcPose(Pose{}), ArcPose(Pose{}), 2000, 1e-3, 1e-4, 1, 4);
+  expect_pair_is_two_poses(ArcPose(Pose{}), ArcPose(Pose{}), 2000, 1e-3, 1e-4, 5, 5);
+}
+
+TEST(ArcPosePair, NonFiniteTravelTakesEachPosesOwnPath) {
+  ArcPose a(Pose{}), b(Pose{}), alone_a(Pose{}), alone_b(Pose{});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  {
+    ArcPosePair pair(a, b, 0.4, 0.4);
+    pair.advance(ArcPosePair::Pair{1e-3, 1e-3}, ArcPosePair::Pair{1e-3, 1.1e-3});
+    pair.advance(ArcPosePair::Pair{1e-3, nan}, ArcPosePair::Pair{1e-3, 1e-3});
+    pair.store();
+  }
+  alone_a.advance((1e-3 + 1e-3) / 2.0, 0.0);
+  alone_b.advance((1e-3 + 1.1e-3) / 2.0, (1.1e-3 - 1e-3) / 0.4);
+  alone_a.advance((1e-3 + 1e-3) / 2.0, 0.0);
+  alone_b.advance(nan, nan);
+  expect_same_pose(a.pose(), alone_a.pose(), 2, "a");
+  EXPECT_TRUE(std::isnan(b.pose().x_m));
+  EXPECT_TRUE(std::isnan(alone_b.pose().x_m));
 }
 
 }  // namespace

@@ -219,11 +219,10 @@ TEST(RobotPlantOracle, FollowsTheModelWithSlipAndNoise) {
   }
 }
 
-TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobot) {
-  // The firmware's host backend steps RobotBody 1 ms at a time; RobotPlant runs whole periods.
-  RobotProfile p;
-  p.disturbances.encoder_noise_counts_std = 3.0;
-  p.disturbances.wheel_slip_fraction = 0.05;
+/// The firmware's host backend steps RobotBody 1 ms at a time; RobotPlant runs whole periods (the
+/// wheels a few steps ahead of the truth's and the odometry's arcs). Both must be the same robot, bit
+/// for bit, over 60 periods with a turn and some periods of 250 inner steps (more than one chunk).
+void expect_steps_are_plant_periods(const RobotProfile& p, double turn_radps = 0.4) {
   RobotPlant plant(p, 4);
   RobotBody body(p, 4);
   ArcOdometry odometry(p.geometry, p.counts_per_wheel_rev());
@@ -231,17 +230,19 @@ TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobot) {
   body.reset(Pose{});
   odometry.reset(Pose{});
   for (int k = 0; k < 60; ++k) {
-    const BodyVelocity command{0.2, k < 30 ? 0.4 : -0.3};
-    const double dt = k % 10 == 9 ? 0.25 : 0.1;  // 250 inner steps: more than one chunk of readings
+    const BodyVelocity command{0.2, k < 30 ? turn_radps : -0.75 * turn_radps};
+    const double dt = k % 10 == 9 ? 0.25 : 0.1;
     plant.advance(command, dt);
     const WheelSpeeds set = wheel_speeds_from_body(command, p.geometry.wheel_base_m);
-    const int steps = static_cast<int>(std::lround(dt * p.driver.inner_rate_hz));
+    const int steps = std::max(1, static_cast<int>(std::lround(dt * p.driver.inner_rate_hz)));
+    bool saturated = false;  // in any step of the period
     for (int i = 0; i < steps; ++i) {
       const std::int64_t l0 = body.left_reading(), r0 = body.right_reading();
       body.step(set.left_mps / p.geometry.wheel_radius_m, set.right_mps / p.geometry.wheel_radius_m,
                 dt / steps);
       odometry.update(static_cast<double>(body.left_reading() - l0),
                       static_cast<double>(body.right_reading() - r0));
+      saturated = saturated || body.saturated();
     }
     ASSERT_EQ(plant.true_pose().x_m, body.true_pose().x_m) << k;
     ASSERT_EQ(plant.true_pose().y_m, body.true_pose().y_m) << k;
@@ -250,7 +251,42 @@ TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobot) {
     ASSERT_EQ(plant.measured_pose().y_m, odometry.pose().y_m) << k;
     ASSERT_EQ(plant.measured_pose().theta_rad, odometry.pose().theta_rad) << k;
     ASSERT_EQ(plant.time_s(), body.time_s()) << k;
+    ASSERT_EQ(plant.saturated(), saturated) << k;
   }
+}
+
+TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobot) {
+  RobotProfile p;
+  p.disturbances.encoder_noise_counts_std = 3.0;
+  p.disturbances.wheel_slip_fraction = 0.05;
+  expect_steps_are_plant_periods(p);
+}
+
+TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobotWithoutDisturbances) {
+  expect_steps_are_plant_periods(RobotProfile{});
+}
+
+TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobotWhenSlipStartsAndEndsWithinAPeriod) {
+  RobotProfile p;
+  p.disturbances.wheel_slip_fraction = 0.2;
+  p.disturbances.wheel_slip_left_extra = 0.1;
+  p.disturbances.slip_start_s = 2.0505;  // inside the 21st period
+  p.disturbances.slip_end_s = 3.4015;
+  expect_steps_are_plant_periods(p);
+}
+
+TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobotWithADerivativeGain) {
+  RobotProfile p;
+  p.driver.kd_v_s_per_rad = 0.02;
+  expect_steps_are_plant_periods(p);
+}
+
+TEST(RobotBody, StepAndRobotPlantsPeriodsAreTheSameRobotWithLargeTurnsPerStep) {
+  // 10 Hz inner steps at up to 1.6 rad/s turn by up to 0.16 rad: ArcPose's integrate_exact path.
+  RobotProfile p;
+  p.driver.inner_rate_hz = 10.0;
+  p.disturbances.encoder_noise_counts_std = 2.0;
+  expect_steps_are_plant_periods(p, 1.6);
 }
 
 }  // namespace

@@ -8,8 +8,13 @@
 // integrate_exact sums them; the increments agree with its to about 1e-14 relative (tests/core/
 // arc_pose_test.cpp). Arcs with |omega dt| >= kMaxCarriedTurnRad take integrate_exact's own path.
 //
+// ArcPosePair advances two poses (the wheel-level plants' truth and odometry) by arcs from wheel
+// travel in the two lanes of one vector (GCC's vector extension: SSE2 on x86-64, scalar code where
+// there is no vector unit), bit for bit as advance() on each.
+//
 // Plain value type, no thread of its own; metres, radians.
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -66,11 +71,99 @@ class ArcPose {
   const Pose& pose() const { return pose_; }
 
  private:
+  friend class ArcPosePair;
   static constexpr double kS1 = -1.0 / 6.0, kS2 = 1.0 / 120.0, kS3 = -1.0 / 5040.0;
   static constexpr double kC1 = -1.0 / 2.0, kC2 = 1.0 / 24.0, kC3 = -1.0 / 720.0;
   Pose pose_{};
   double cos_{1.0}, sin_{0.0};  // of pose_.theta_rad (up to the carried rounding)
   int since_sync_{kResyncArcs};
+};
+
+/// Two ArcPoses advanced side by side by arcs from wheel travel: advance(left, right) is
+/// a.advance((left[0] + right[0]) / 2, (right[0] - left[0]) / base_a_m) and the same for b in lane 1,
+/// bit for bit. The carried path takes the same operations in the same order in the two lanes of a
+/// vector; a recomputation or a large turn goes to each pose's own advance(). The pair holds the poses'
+/// state from its construction to store(); the poses are not to be used in between.
+class ArcPosePair {
+ public:
+  using Pair = double __attribute__((vector_size(2 * sizeof(double))));  ///< lane 0: a, lane 1: b
+
+  ArcPosePair(ArcPose& a, ArcPose& b, double base_a_m, double base_b_m)
+      : a_(a), b_(b), base_m_{base_a_m, base_b_m} {
+    load();
+  }
+
+  /// One arc of each pose from each wheel's travel [m].
+  void advance(Pair left_m, Pair right_m) {
+    const Pair ds = (left_m + right_m) / kTwo;
+    const Pair dtheta = (right_m - left_m) / base_m_;
+    const bool small = (std::abs(dtheta[0]) < ArcPose::kMaxCarriedTurnRad) &
+                       (std::abs(dtheta[1]) < ArcPose::kMaxCarriedTurnRad);
+    if (!small || carried_ >= carried_limit_) {
+      advance_each(ds, dtheta);
+      return;
+    }
+    ++carried_;
+    // ArcPose::advance's carried path, operation for operation.
+    const Pair half = dtheta / kTwo;
+    const Pair z = half * half;
+    const Pair sinc = kOne + z * (kS1 + z * (kS2 + z * kS3));
+    const Pair cos_h = kOne + z * (kC1 + z * (kC2 + z * kC3));
+    const Pair sin_h = half * sinc;
+    const Pair cos_mid = cos_ * cos_h - sin_ * sin_h;
+    const Pair sin_mid = sin_ * cos_h + cos_ * sin_h;
+    cos_ = cos_mid * cos_h - sin_mid * sin_h;
+    sin_ = sin_mid * cos_h + cos_mid * sin_h;
+    const Pair chord = ds * sinc;
+    x_ = x_ + chord * cos_mid;
+    y_ = y_ + chord * sin_mid;
+    theta_ = theta_ + dtheta;
+  }
+
+  /// Writes the state back into the two poses.
+  void store() {
+    a_.pose_ = {x_[0], y_[0], theta_[0]};
+    b_.pose_ = {x_[1], y_[1], theta_[1]};
+    a_.cos_ = cos_[0];
+    b_.cos_ = cos_[1];
+    a_.sin_ = sin_[0];
+    b_.sin_ = sin_[1];
+    a_.since_sync_ += carried_;
+    b_.since_sync_ += carried_;
+    carried_limit_ -= carried_;
+    carried_ = 0;
+  }
+
+ private:
+  static constexpr Pair kOne{1.0, 1.0}, kTwo{2.0, 2.0};
+  static constexpr Pair kS1{ArcPose::kS1, ArcPose::kS1}, kS2{ArcPose::kS2, ArcPose::kS2},
+      kS3{ArcPose::kS3, ArcPose::kS3};
+  static constexpr Pair kC1{ArcPose::kC1, ArcPose::kC1}, kC2{ArcPose::kC2, ArcPose::kC2},
+      kC3{ArcPose::kC3, ArcPose::kC3};
+
+  void load() {
+    x_ = Pair{a_.pose_.x_m, b_.pose_.x_m};
+    y_ = Pair{a_.pose_.y_m, b_.pose_.y_m};
+    theta_ = Pair{a_.pose_.theta_rad, b_.pose_.theta_rad};
+    cos_ = Pair{a_.cos_, b_.cos_};
+    sin_ = Pair{a_.sin_, b_.sin_};
+    carried_ = 0;
+    carried_limit_ = ArcPose::kResyncArcs - std::max(a_.since_sync_, b_.since_sync_);
+  }
+  /// A recomputation (every kResyncArcs arcs) or a large turn: each pose its own advance(), out of line.
+  [[gnu::noinline]] void advance_each(Pair ds, Pair dtheta) {
+    store();
+    a_.advance(ds[0], dtheta[0]);
+    b_.advance(ds[1], dtheta[1]);
+    load();
+  }
+
+  ArcPose& a_;
+  ArcPose& b_;
+  Pair base_m_;
+  Pair x_{}, y_{}, theta_{}, cos_{}, sin_{};
+  int carried_{0};        // carried arcs since load() or store()
+  int carried_limit_{0};  // carried arcs before either pose recomputes
 };
 
 /// Dead reckoning from encoder count increments on an ArcPose: Odometry's arcs (the same distances,
@@ -93,6 +186,9 @@ class ArcOdometry {
 
   const Pose& pose() const { return arc_.pose(); }
   double metres_per_count() const { return metres_per_count_; }
+  double wheel_base_m() const { return wheel_base_m_; }
+  /// The pose that update() advances (for an ArcPosePair).
+  ArcPose& arc_pose() { return arc_; }
 
  private:
   double wheel_base_m_;

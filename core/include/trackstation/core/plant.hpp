@@ -111,7 +111,9 @@ class WheelDrive {
     if (dt_s != constants_.dt_s) set_step_constants(dt_s);
   }
   void set_step_constants(double dt_s);
-  /// One inner period on `s`, after prepare(dt_s): the model (plant_model.hpp).
+  /// One inner period on `s`, after prepare(dt_s): the model (plant_model.hpp). kDerivative: the
+  /// driver has a derivative gain (without one its term is 0 and is not computed).
+  template <bool kDerivative>
   void advance(State& s, double setpoint_radps, double dt_s);
   double raw_speed_radps(std::int64_t count_difference, double dt_s);
   std::int64_t count_of_angle(double angle_rad) const;
@@ -155,8 +157,30 @@ class RobotBody {
   /// each, on_step(left_reading, right_reading, saturated). Defined in plant_model.hpp (core's plants).
   template <typename Setpoints, typename OnStep>
   void run(int steps, double dt_s, Setpoints&& setpoints_radps, OnStep&& on_step);
+  /// run(), and after each step odometry.update() with the readings' increments, bit for bit; the
+  /// truth's and the odometry's arcs go side by side (ArcPosePair). Defined in plant_model.hpp.
+  template <typename Setpoints, typename OnStep>
+  void run_with_odometry(int steps, double dt_s, ArcOdometry& odometry, Setpoints&& setpoints_radps,
+                         OnStep&& on_step);
 
  private:
+  /// Steps of one run_wheels call: run() takes the truth's arcs after each such chunk,
+  /// run_with_odometry takes both arcs a few steps behind the wheels within it.
+  static constexpr int kChunkSteps = 128;
+  /// What the wheels' steps leave for the arcs: each rim's travel over the ground [m] and the encoder
+  /// readings [counts], per step.
+  struct Chunk {
+    std::array<double, kChunkSteps> left_m, right_m;
+    std::array<std::int64_t, kChunkSteps> left_reading, right_reading;
+  };
+  /// steps (at most kChunkSteps) of run()'s wheels, slip and readings into chunk, not the truth; after
+  /// step i, after_step(i, left_reading, right_reading, saturated).
+  template <typename Setpoints, typename AfterStep>
+  void run_wheels(int steps, double dt_s, Setpoints& setpoints_radps, AfterStep& after_step, Chunk& chunk);
+  /// run_wheels for a driver with a derivative gain (kDerivative) or without, and for steps that may
+  /// meet slip or read noise (kDisturbed) or meet neither.
+  template <bool kDerivative, bool kDisturbed, typename Setpoints, typename AfterStep>
+  void run_wheels(int steps, double dt_s, Setpoints& setpoints_radps, AfterStep& after_step, Chunk& chunk);
   std::int64_t encoder_reading(std::int64_t count);
   RobotProfile profile_;
   std::uint64_t seed_;
