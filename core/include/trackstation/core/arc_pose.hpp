@@ -41,7 +41,6 @@ class ArcPose {
   /// Advances along the arc of length ds_m [m] that turns by dtheta_rad [rad]: integrate_exact(pose,
   /// {ds_m, dtheta_rad}, 1).
   void advance(double ds_m, double dtheta_rad) {
-    const double half = dtheta_rad / 2.0;
     if (!(std::abs(dtheta_rad) < kMaxCarriedTurnRad)) {  // large, inf or NaN: the reference path
       pose_ = integrate_exact(pose_, BodyVelocity{ds_m, dtheta_rad}, 1.0);
       since_sync_ = kResyncArcs;
@@ -53,25 +52,37 @@ class ArcPose {
       since_sync_ = 0;
     }
     ++since_sync_;
-    // sin(h)/h and cos(h) of the half turn, |h| < 0.025: their series to h^6 (the next terms are below
-    // 4e-18).
-    const double z = half * half;
-    const double sinc = 1.0 + z * (kS1 + z * (kS2 + z * kS3));
-    const double cos_h = 1.0 + z * (kC1 + z * (kC2 + z * kC3));
-    const double sin_h = half * sinc;
-    // The midpoint heading theta + h, then theta + 2h = theta + dtheta.
-    const double cos_mid = cos_ * cos_h - sin_ * sin_h;
-    const double sin_mid = sin_ * cos_h + cos_ * sin_h;
-    cos_ = cos_mid * cos_h - sin_mid * sin_h;
-    sin_ = sin_mid * cos_h + cos_mid * sin_h;
-    const double chord = ds_m * sinc;
-    pose_ = {pose_.x_m + chord * cos_mid, pose_.y_m + chord * sin_mid, pose_.theta_rad + dtheta_rad};
+    carried_arc(pose_.x_m, pose_.y_m, pose_.theta_rad, cos_, sin_, ds_m, dtheta_rad);
   }
 
   const Pose& pose() const { return pose_; }
 
  private:
   friend class ArcPosePair;
+  /// The carried path of one arc (ds_m, dtheta_rad) on x, y, theta and the carried cosine and sine of
+  /// theta: for Real a double (advance()) or a vector of them (ArcPosePair's lanes), the same operations
+  /// in the same order.
+  template <typename Real>
+  static void carried_arc(Real& x_m, Real& y_m, Real& theta_rad, Real& cos_theta, Real& sin_theta, Real ds_m,
+                          Real dtheta_rad) {
+    // sin(h)/h and cos(h) of the half turn, |h| < 0.025: their series to h^6 (the next terms are below
+    // 4e-18).
+    const Real half = dtheta_rad / 2.0;
+    const Real z = half * half;
+    const Real sinc = 1.0 + z * (kS1 + z * (kS2 + z * kS3));
+    const Real cos_h = 1.0 + z * (kC1 + z * (kC2 + z * kC3));
+    const Real sin_h = half * sinc;
+    // The midpoint heading theta + h, then theta + 2h = theta + dtheta.
+    const Real cos_mid = cos_theta * cos_h - sin_theta * sin_h;
+    const Real sin_mid = sin_theta * cos_h + cos_theta * sin_h;
+    cos_theta = cos_mid * cos_h - sin_mid * sin_h;
+    sin_theta = sin_mid * cos_h + cos_mid * sin_h;
+    const Real chord = ds_m * sinc;
+    x_m = x_m + chord * cos_mid;
+    y_m = y_m + chord * sin_mid;
+    theta_rad = theta_rad + dtheta_rad;
+  }
+
   static constexpr double kS1 = -1.0 / 6.0, kS2 = 1.0 / 120.0, kS3 = -1.0 / 5040.0;
   static constexpr double kC1 = -1.0 / 2.0, kC2 = 1.0 / 24.0, kC3 = -1.0 / 720.0;
   Pose pose_{};
@@ -81,9 +92,9 @@ class ArcPose {
 
 /// Two ArcPoses advanced side by side by arcs from wheel travel: advance(left, right) is
 /// a.advance((left[0] + right[0]) / 2, (right[0] - left[0]) / base_a_m) and the same for b in lane 1,
-/// bit for bit. The carried path takes the same operations in the same order in the two lanes of a
-/// vector; a recomputation or a large turn goes to each pose's own advance(). The pair holds the poses'
-/// state from its construction to store(); the poses are not to be used in between.
+/// bit for bit. The carried path is ArcPose::carried_arc on the two lanes of a vector; a recomputation or a
+/// large turn goes to each pose's own advance(). The pair holds the poses' state from its construction to
+/// store(); the poses are not to be used in between.
 class ArcPosePair {
  public:
   using Pair = double __attribute__((vector_size(2 * sizeof(double))));  ///< lane 0: a, lane 1: b
@@ -95,7 +106,7 @@ class ArcPosePair {
 
   /// One arc of each pose from each wheel's travel [m].
   void advance(Pair left_m, Pair right_m) {
-    const Pair ds = (left_m + right_m) / kTwo;
+    const Pair ds = (left_m + right_m) / 2.0;
     const Pair dtheta = (right_m - left_m) / base_m_;
     const bool small = (std::abs(dtheta[0]) < ArcPose::kMaxCarriedTurnRad) &
                        (std::abs(dtheta[1]) < ArcPose::kMaxCarriedTurnRad);
@@ -104,20 +115,7 @@ class ArcPosePair {
       return;
     }
     ++carried_;
-    // ArcPose::advance's carried path, operation for operation.
-    const Pair half = dtheta / kTwo;
-    const Pair z = half * half;
-    const Pair sinc = kOne + z * (kS1 + z * (kS2 + z * kS3));
-    const Pair cos_h = kOne + z * (kC1 + z * (kC2 + z * kC3));
-    const Pair sin_h = half * sinc;
-    const Pair cos_mid = cos_ * cos_h - sin_ * sin_h;
-    const Pair sin_mid = sin_ * cos_h + cos_ * sin_h;
-    cos_ = cos_mid * cos_h - sin_mid * sin_h;
-    sin_ = sin_mid * cos_h + cos_mid * sin_h;
-    const Pair chord = ds * sinc;
-    x_ = x_ + chord * cos_mid;
-    y_ = y_ + chord * sin_mid;
-    theta_ = theta_ + dtheta;
+    ArcPose::carried_arc(x_, y_, theta_, cos_, sin_, ds, dtheta);
   }
 
   /// Writes the state back into the two poses.
@@ -135,12 +133,6 @@ class ArcPosePair {
   }
 
  private:
-  static constexpr Pair kOne{1.0, 1.0}, kTwo{2.0, 2.0};
-  static constexpr Pair kS1{ArcPose::kS1, ArcPose::kS1}, kS2{ArcPose::kS2, ArcPose::kS2},
-      kS3{ArcPose::kS3, ArcPose::kS3};
-  static constexpr Pair kC1{ArcPose::kC1, ArcPose::kC1}, kC2{ArcPose::kC2, ArcPose::kC2},
-      kC3{ArcPose::kC3, ArcPose::kC3};
-
   void load() {
     x_ = Pair{a_.pose_.x_m, b_.pose_.x_m};
     y_ = Pair{a_.pose_.y_m, b_.pose_.y_m};
