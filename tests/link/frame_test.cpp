@@ -1,4 +1,5 @@
-// Deframer: resynchronisation, error counters, single-bit-flip rejection, sequence gaps.
+// Deframer: resynchronisation, error counters, single-bit-flip rejection, sequence gaps, the wipe of
+// finished frames.
 #include "trackstation/link/frame.hpp"
 
 #include <gtest/gtest.h>
@@ -180,6 +181,87 @@ TEST(Deframer, LargestFrameFitsTheBuffer) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].payload, payload);
   EXPECT_EQ(d.counters().oversized, 0u);
+}
+
+/// The raw frames (header | payload | CRC) `d` delivers for `bytes`.
+std::vector<Bytes> feed_raw(Deframer& d, std::span<const std::uint8_t> bytes) {
+  std::vector<Bytes> got;
+  d.feed(bytes, [&](const FrameView& f) { got.emplace_back(f.raw.begin(), f.raw.end()); });
+  return got;
+}
+
+Bytes raw_of(const Header& h, const Bytes& payload) {
+  Bytes out(kMaxFrameSize);
+  const auto n = encode_raw_frame(h, payload, out);
+  EXPECT_TRUE(n.has_value());
+  out.resize(n.value_or(0));
+  return out;
+}
+
+bool all_zero(std::span<const std::uint8_t> bytes) {
+  return std::all_of(bytes.begin(), bytes.end(), [](std::uint8_t b) { return b == 0; });
+}
+
+// The largest frame fills both buffers; after it, half of a short frame is in progress. The wipe
+// overwrites the decoded frame (seen through the view the callback got, which points into the
+// deframer) and the encoded bytes past the frame in progress, and keeps those of the frame in progress.
+TEST(Deframer, WipeOverwritesFinishedFramesAndKeepsTheFrameInProgress) {
+  Deframer d;
+  Bytes payload(kMaxPayloadSize);
+  for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::uint8_t>(i + 1);
+  const Header big{kProtocolVersion, MessageType::kProvisionKey, address::kStation, address::robot(0), 3};
+  const Bytes big_wire = frame_of(big, payload);
+  ASSERT_EQ(big_wire.size(), kMaxWireFrameSize);
+  std::span<const std::uint8_t> delivered;
+  d.feed(big_wire, [&](const FrameView& f) { delivered = f.raw; });
+  ASSERT_EQ(delivered.size(), kMaxFrameSize);
+  const Bytes big_raw = raw_of(big, payload);
+  ASSERT_TRUE(std::equal(delivered.begin(), delivered.end(), big_raw.begin()));
+
+  const Bytes next = heartbeat_frame(address::kStation, 4);
+  const std::size_t half = next.size() / 2;
+  EXPECT_TRUE(feed_raw(d, std::span<const std::uint8_t>(next).first(half)).empty());
+  const auto encoded = d.encoded_buffer_for_tests();
+  ASSERT_EQ(encoded.size(), kMaxEncodedFrameSize);
+  // Before the wipe the big frame's encoded bytes are still there past the half frame.
+  ASSERT_TRUE(std::equal(encoded.begin() + static_cast<std::ptrdiff_t>(half), encoded.end(),
+                         big_wire.begin() + static_cast<std::ptrdiff_t>(half)));
+
+  d.wipe_finished_frames();
+  EXPECT_TRUE(all_zero(delivered)) << "the decoded buffer still holds the delivered frame";
+  EXPECT_TRUE(std::equal(encoded.begin(), encoded.begin() + static_cast<std::ptrdiff_t>(half), next.begin()));
+  EXPECT_TRUE(all_zero(encoded.subspan(half))) << "the encoded buffer still holds the delivered frame";
+  EXPECT_EQ(d.counters().good_frames, 1u);
+}
+
+// A frame split across two feeds, wiped between them, is delivered byte for byte; so are later frames.
+TEST(Deframer, AFrameSplitAcrossTheWipeIsDeliveredIntact) {
+  Deframer d;
+  const Header h{kProtocolVersion, MessageType::kProvisionKey, address::kStation, address::robot(0), 9};
+  Bytes key(32);
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(0xA0 + i);
+  const Bytes first = frame_of(h, key);
+  const Bytes second = heartbeat_frame(address::kStation, 10);
+  Bytes stream = first;
+  stream.insert(stream.end(), second.begin(), second.end() - 7);  // the second frame's first part
+  const auto before = feed_raw(d, stream);
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(before[0], raw_of(h, key));
+
+  d.wipe_finished_frames();
+  const auto split = feed_raw(d, std::span<const std::uint8_t>(second).last(7));
+  ASSERT_EQ(split.size(), 1u);
+  Bytes heartbeat(Heartbeat::kPayloadSize);
+  ASSERT_TRUE((Heartbeat{1234, 7}.encode(heartbeat).has_value()));
+  EXPECT_EQ(split[0], raw_of(Header{kProtocolVersion, MessageType::kHeartbeat, address::kStation,
+                                    address::kStation, 10},
+                             heartbeat));
+  d.wipe_finished_frames();
+  const auto after = feed_raw(d, heartbeat_frame(address::kStation, 11));
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0][4], 11);
+  EXPECT_EQ(d.counters().good_frames, 3u);
+  EXPECT_EQ(d.counters().crc_errors + d.counters().cobs_errors + d.counters().too_short, 0u);
 }
 
 TEST(Deframer, WrongVersionIsCountedNotDelivered) {

@@ -129,6 +129,60 @@ TEST(HmacSha256, WipedKeyNoLongerProducesTheMac) {
             "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
 }
 
+TEST(Sha256, WipeLeavesNoStateAndNoCount) {
+  Sha256 h;
+  h.update(repeat(0x5a, 70));  // a block compressed, 6 bytes pending
+  ASSERT_EQ(h.bytes(), 70u);
+  h.wipe();
+  for (const std::uint32_t w : h.state()) EXPECT_EQ(w, 0u);
+  EXPECT_EQ(h.bytes(), 0u);
+  // The pending count is gone too: a wiped hash finishes alike whatever it had been fed.
+  Sha256 other;
+  other.update(bytes("abc"));
+  other.wipe();
+  EXPECT_EQ(hex(h.finish()), hex(other.finish()));
+}
+
+// A wiped HmacSha256 holds nothing of its key or its data (its outer state, its inner hash and the
+// inner hash's pending bytes and count): two under different keys over different data finish alike.
+TEST(HmacSha256, WipedHoldsNothingOfItsKeyOrItsData) {
+  const HmacSha256Key a(repeat(0x0b, 20));
+  const HmacSha256Key b(bytes("Jefe"));
+  HmacSha256 ha(a);
+  ha.update(bytes("Hi There"));
+  HmacSha256 hb(b);
+  hb.update(repeat(0xdd, 70));
+  ha.wipe();
+  hb.wipe();
+  const std::string wiped = hex(ha.finish());
+  EXPECT_EQ(wiped, hex(hb.finish()));
+  EXPECT_NE(wiped, "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
+}
+
+// Wiping (explicitly or by the destructor) touches only the MAC object's copies: the key still serves.
+TEST(HmacSha256, WipingOneLeavesTheKeyUsable) {
+  const HmacSha256Key key(repeat(0x0b, 20));
+  {
+    HmacSha256 h(key);
+    h.update(bytes("Hi There"));
+    h.wipe();
+    HmacSha256 destroyed(key);
+    destroyed.update(bytes("Hi There"));
+  }
+  EXPECT_EQ(hex(HmacSha256::mac(key, bytes("Hi There"))),
+            "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
+  HmacSha256 again(key);
+  again.update(bytes("Hi There"));
+  EXPECT_EQ(hex(again.finish()), "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
+}
+
+TEST(WipeSecret, ZeroesEveryByte) {
+  std::vector<std::uint8_t> secret = iota(1, 40);
+  wipe_secret(std::span<std::uint8_t>(secret).subspan(3, 30));
+  for (std::size_t i = 0; i < secret.size(); ++i)
+    EXPECT_EQ(secret[i], i >= 3 && i < 33 ? 0 : i + 1) << "byte " << i;
+}
+
 TEST(EqualConstantTime, ComparesContentAndLength) {
   const auto a = bytes("0123456789abcdef");
   auto b = a;

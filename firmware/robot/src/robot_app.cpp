@@ -5,6 +5,7 @@
 
 #include "trackstation/core/control_laws.hpp"
 #include "trackstation/core/controller.hpp"
+#include "trackstation/link/sha256.hpp"
 
 namespace ts::firmware::robot {
 namespace {
@@ -95,7 +96,7 @@ void RobotApp::load_key() {
   std::optional<link::LinkKey> key = key_storage_.load();
   if (key) {
     keys_.emplace(*key);
-    key->fill(0);
+    link::wipe_secret(*key);
   }
 }
 
@@ -676,7 +677,11 @@ void RobotApp::poll_bench() {
   if (n == 0) return;
   bench_deframer_.feed(std::span<const std::uint8_t>(bytes).first(n),
                        [this](const link::FrameView& frame) { on_provision(frame); });
-  std::fill(bytes.begin(), bytes.end(), std::uint8_t{0});  // may have held a key
+  // The bench port carries keys (ProvisionKey): after every read, nothing of a finished frame stays in the
+  // read buffer or in the deframer, delivered or not (a frame with a bad CRC holds a key too). A frame
+  // split across reads stays in the deframer until its rest comes.
+  bench_deframer_.wipe_finished_frames();
+  link::wipe_secret(std::span<std::uint8_t>(bytes).first(n));
 }
 
 void RobotApp::on_provision(const link::FrameView& frame) {
@@ -702,7 +707,7 @@ void RobotApp::on_provision(const link::FrameView& frame) {
     end_session();
     owner_id_ = 0;
   }
-  provision->key.fill(0);
+  link::wipe_secret(provision->key);
   std::array<std::uint8_t, link::kMaxWireFrameSize> out;
   const auto size = link::encode_message(result, address(), frame.header.source, bench_sequence_, out);
   if (!size || bench_->writable() < *size) {

@@ -4,6 +4,7 @@
 
 #include "trackstation/link/auth.hpp"
 #include "trackstation/link/crc32c.hpp"
+#include "trackstation/link/sha256.hpp"
 #include "trackstation/link/wire.hpp"
 
 namespace ts::link {
@@ -135,6 +136,11 @@ std::optional<FrameView> Deframer::take_run(std::span<const std::uint8_t>& bytes
   auto frame = finish();
   length_ = 0;
   return frame;
+}
+
+void Deframer::wipe_finished_frames() {
+  wipe_secret(decoded_);
+  wipe_secret(std::span<std::uint8_t>(encoded_).subspan(length_));
 }
 
 std::optional<FrameView> Deframer::finish() {

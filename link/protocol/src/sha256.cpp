@@ -86,6 +86,19 @@ void store_be32(std::uint8_t* p, std::uint32_t v) {
 constexpr std::uint8_t kIpad = 0x36;
 constexpr std::uint8_t kOpad = 0x5c;
 
+// Zeros through volatile stores: the compiler may not drop them as dead when the object dies next.
+template <typename T, std::size_t N>
+void overwrite(std::array<T, N>& a) {
+  volatile T* p = a.data();
+  for (std::size_t i = 0; i < N; ++i) p[i] = 0;
+}
+
+template <typename T>
+void overwrite(T& value) {
+  volatile T* p = &value;
+  *p = 0;
+}
+
 }  // namespace
 
 void sha256_compress(Sha256State& state, const std::uint8_t* block) {
@@ -158,6 +171,13 @@ Sha256Digest Sha256::finish() {
   return out;
 }
 
+void Sha256::wipe() {
+  overwrite(state_);
+  overwrite(block_);
+  overwrite(block_used_);
+  overwrite(bytes_);
+}
+
 Sha256Digest Sha256::digest(std::span<const std::uint8_t> data) {
   Sha256 h;
   h.update(data);
@@ -180,37 +200,42 @@ HmacSha256Key::HmacSha256Key(std::span<const std::uint8_t> key) {
   outer_ = kInitial;
   sha256_compress(outer_, block.data());
   // The padded key and the blocks derived from it are as secret as the key.
-  volatile std::uint8_t* p = padded.data();
-  volatile std::uint8_t* q = block.data();
-  for (std::size_t i = 0; i < kSha256BlockSize; ++i) {
-    p[i] = 0;
-    q[i] = 0;
-  }
+  overwrite(padded);
+  overwrite(block);
 }
 
 void HmacSha256Key::wipe() {
-  volatile std::uint32_t* a = inner_.data();
-  volatile std::uint32_t* b = outer_.data();
-  for (std::size_t i = 0; i < 8; ++i) {
-    a[i] = 0;
-    b[i] = 0;
-  }
+  overwrite(inner_);
+  overwrite(outer_);
 }
 
 HmacSha256::HmacSha256(const HmacSha256Key& key)
     : outer_(key.outer()), inner_(key.inner(), kSha256BlockSize) {}
 
 Sha256Digest HmacSha256::finish() {
-  const Sha256Digest inner = inner_.finish();
-  Sha256 outer(outer_, kSha256BlockSize);
+  Sha256Digest inner = inner_.finish();
+  Sha256 outer(outer_, kSha256BlockSize);  // starts from the key's outer state
   outer.update(inner);
-  return outer.finish();
+  const Sha256Digest mac = outer.finish();
+  outer.wipe();
+  overwrite(inner);
+  return mac;
+}
+
+void HmacSha256::wipe() {
+  overwrite(outer_);
+  inner_.wipe();
 }
 
 Sha256Digest HmacSha256::mac(const HmacSha256Key& key, std::span<const std::uint8_t> data) {
   HmacSha256 h(key);
   h.update(data);
   return h.finish();
+}
+
+void wipe_secret(std::span<std::uint8_t> bytes) {
+  volatile std::uint8_t* p = bytes.data();
+  for (std::size_t i = 0; i < bytes.size(); ++i) p[i] = 0;
 }
 
 bool equal_constant_time(std::span<const std::uint8_t> a, std::span<const std::uint8_t> b) {

@@ -248,6 +248,9 @@ static_assert(raw_frame_size<AuthRefused>() <= kRadioPayloadSize);
 // The keyed trajectory digest: first 8 bytes of HMAC-SHA-256(K_digest, sample_time_ms (u16 LE) |
 // sample_count (u16 LE) | every sample's 20-byte wire encoding in index order): the bytes of the
 // CRC-32C trajectory hash, under a key. Streaming, so the robot folds samples in as they arrive.
+//
+// A TrajectoryDigest holds state derived from K_digest (its HmacSha256): the member's destructor wipes it,
+// so destroying the digest (the upload receiver's reset of its optional) leaves nothing of the key.
 
 class TrajectoryDigest {
  public:

@@ -172,6 +172,15 @@ class Deframer {
     length_ = 0;
     skipping_ = false;
   }
+  /// Overwrites what the deframer still holds of frames it has finished (delivered or rejected): all of
+  /// its decoded buffer, and its encoded buffer past the frame in progress. The frame in progress is kept,
+  /// so its rest may come in a later feed(). For a port that carries secrets (the robot's bench port,
+  /// ProvisionKey); call it between feed()s, not from the callback (the frame view points into the
+  /// decoded buffer).
+  void wipe_finished_frames();
+  /// For tests only: the whole encoded buffer, including the bytes past the frame in progress, which
+  /// nothing else reads.
+  std::span<const std::uint8_t> encoded_buffer_for_tests() const { return encoded_; }
 
  private:
   /// Consumes `bytes` up to and including the first delimiter (all of them if none) and drops them

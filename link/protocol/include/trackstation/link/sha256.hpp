@@ -8,8 +8,13 @@
 //
 // HmacSha256Key holds the inner and outer compression states after the key block (key XOR ipad, key
 // XOR opad), computed once per key: a MAC over a short frame then costs two compressions instead of
-// four. Known-answer tests: FIPS 180-4 examples, RFC 4231 (HMAC) and RFC 5869 (HKDF) vectors, and on
-// the station a comparison with Qt's QMessageAuthenticationCode (tests/link, tests/link_station).
+// four.
+//
+// Secrets: HmacSha256Key::wipe overwrites a key's states; an HmacSha256 overwrites everything it holds
+// (the key's outer state, the running inner hash) when it dies, and finish() its temporary outer hash.
+// A plain Sha256 is not secret and keeps its state until wipe() is called. Known-answer tests: FIPS 180-4
+// examples, RFC 4231 (HMAC) and RFC 5869 (HKDF) vectors, and on the station a comparison with Qt's
+// QMessageAuthenticationCode (tests/link, tests/link_station).
 
 #include <array>
 #include <cstddef>
@@ -40,6 +45,11 @@ class Sha256 {
   const Sha256State& state() const { return state_; }
   std::uint64_t bytes() const { return bytes_; }
 
+  /// Overwrites the chaining state, the pending block and the counts with zeros (stores the compiler
+  /// keeps even when the object dies next). Afterwards state() is all zero and bytes() 0; the object is
+  /// good for nothing but another wipe() or its destruction.
+  void wipe();
+
   static Sha256Digest digest(std::span<const std::uint8_t> data);
 
  private:
@@ -67,11 +77,22 @@ class HmacSha256Key {
   Sha256State outer_{};
 };
 
+/// One MAC computation under a prepared key. It holds a copy of the key's outer state and an inner hash
+/// that starts from the key's inner state: as secret as the key, so the destructor wipes them (a copy
+/// wipes its own). The key it was made from is only read.
 class HmacSha256 {
  public:
   explicit HmacSha256(const HmacSha256Key& key);
+  HmacSha256(const HmacSha256&) = default;
+  HmacSha256& operator=(const HmacSha256&) = default;
+  ~HmacSha256() { wipe(); }
+
   void update(std::span<const std::uint8_t> data) { inner_.update(data); }
+  /// The MAC; call once. The temporary outer hash is wiped before it returns.
   Sha256Digest finish();
+  /// Overwrites the outer state and the inner hash (Sha256::wipe). A wiped object holds nothing of its
+  /// key or its data: finish() then gives the same bytes for every wiped object, whatever its key.
+  void wipe();
 
   static Sha256Digest mac(const HmacSha256Key& key, std::span<const std::uint8_t> data);
 
@@ -79,6 +100,10 @@ class HmacSha256 {
   Sha256State outer_;
   Sha256 inner_;
 };
+
+/// Overwrites `bytes` with zeros through volatile stores, which the compiler keeps even when the buffer
+/// dies right after (a plain fill of a buffer that is not read again is a dead store it may drop).
+void wipe_secret(std::span<std::uint8_t> bytes);
 
 /// Compares two byte strings in time that depends only on their length (a MAC check must not tell an
 /// attacker how many leading bytes of a forged tag were right). Different lengths compare unequal.
