@@ -678,6 +678,39 @@ TEST(KeyedRobot, ProvisionKeyOnTheBenchPortStoresTheKeyAndAnswersFromTheRadioItI
   EXPECT_FALSE(bench.robot().keyed());  // what the storage holds now: nothing
 }
 
+// The robot wipes its bench deframer's finished frames after every read; a ProvisionKey split across two
+// reads (two written back to back: the second crosses the kBenchBytesPerTick boundary) survives that.
+TEST(KeyedRobot, AProvisionKeySplitAcrossTwoBenchReadsIsStored) {
+  Bench bench(std::nullopt);
+  std::array<std::uint8_t, 2 * link::kMaxWireFrameSize> wire{};
+  const auto first =
+      link::encode_message(link::ProvisionKey{test_key(3)}, link::address::kStation, kRobot, 0, wire);
+  ASSERT_TRUE(first.has_value());
+  const auto second = link::encode_message(link::ProvisionKey{test_key(4)}, link::address::kStation, kRobot,
+                                           1, std::span<std::uint8_t>(wire).subspan(*first));
+  ASSERT_TRUE(second.has_value());
+  ASSERT_LT(*first, robot::kBenchBytesPerTick);
+  ASSERT_GT(*first + *second, robot::kBenchBytesPerTick);  // the second frame is split across two reads
+  bench.serial.to_robot.insert(bench.serial.to_robot.end(), wire.begin(),
+                               wire.begin() + static_cast<long>(*first + *second));
+  bench.run_ms(5);
+  std::vector<link::ProvisionResult> results;
+  link::Deframer d;
+  d.feed(bench.serial.from_robot, [&](const link::FrameView& f) {
+    const auto r = link::decode_message<link::ProvisionResult>(f);
+    ASSERT_TRUE(r.has_value());
+    results.push_back(*r);
+  });
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].outcome, link::ProvisionOutcome::kStored);
+  EXPECT_EQ(results[0].check_value, link::KeySchedule(test_key(3)).check_value());
+  EXPECT_EQ(results[1].outcome, link::ProvisionOutcome::kStored);
+  EXPECT_EQ(results[1].check_value, link::KeySchedule(test_key(4)).check_value());
+  EXPECT_EQ(bench.storage.key(), test_key(4));
+  EXPECT_EQ(bench.robot().key_check_value(), link::KeySchedule(test_key(4)).check_value());
+  EXPECT_EQ(bench.counters().frames_malformed, 0u);
+}
+
 TEST(KeyedRobot, WithoutABenchPortNothingIsProvisioned) {
   Bench bench(std::nullopt, false);
   std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
