@@ -86,11 +86,22 @@ void store_be32(std::uint8_t* p, std::uint32_t v) {
 constexpr std::uint8_t kIpad = 0x36;
 constexpr std::uint8_t kOpad = 0x5c;
 
-// Zeros through volatile stores: the compiler may not drop them as dead when the object dies next.
+// Zeros through volatile stores: the compiler may not drop them as dead when the object dies next. Eight
+// stores a step, so a wipe (on every MAC's path) costs one loop branch per eight stores, not per store.
 template <typename T, std::size_t N>
 void overwrite(std::array<T, N>& a) {
+  static_assert(N % 8 == 0);
   volatile T* p = a.data();
-  for (std::size_t i = 0; i < N; ++i) p[i] = 0;
+  for (std::size_t i = 0; i < N; i += 8) {
+    p[i] = 0;
+    p[i + 1] = 0;
+    p[i + 2] = 0;
+    p[i + 3] = 0;
+    p[i + 4] = 0;
+    p[i + 5] = 0;
+    p[i + 6] = 0;
+    p[i + 7] = 0;
+  }
 }
 
 template <typename T>
@@ -187,8 +198,12 @@ Sha256Digest Sha256::digest(std::span<const std::uint8_t> data) {
 HmacSha256Key::HmacSha256Key(std::span<const std::uint8_t> key) {
   std::array<std::uint8_t, kSha256BlockSize> padded{};
   if (key.size() > kSha256BlockSize) {
-    const Sha256Digest d = Sha256::digest(key);
+    Sha256 h;  // its pending block holds the key's tail, its digest is K'
+    h.update(key);
+    Sha256Digest d = h.finish();
     std::copy(d.begin(), d.end(), padded.begin());
+    h.wipe();
+    overwrite(d);
   } else {
     std::copy(key.begin(), key.end(), padded.begin());
   }
@@ -273,6 +288,7 @@ bool hkdf_sha256_expand(std::span<const std::uint8_t> prk, std::span<const std::
     done += take;
   }
   key.wipe();
+  overwrite(t);  // the last block of output key material
   return true;
 }
 

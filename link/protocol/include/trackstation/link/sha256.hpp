@@ -8,13 +8,13 @@
 //
 // HmacSha256Key holds the inner and outer compression states after the key block (key XOR ipad, key
 // XOR opad), computed once per key: a MAC over a short frame then costs two compressions instead of
-// four.
+// four. Known-answer tests: FIPS 180-4 examples, RFC 4231 (HMAC) and RFC 5869 (HKDF) vectors, and on
+// the station a comparison with Qt's QMessageAuthenticationCode (tests/link, tests/link_station).
 //
-// Secrets: HmacSha256Key::wipe overwrites a key's states; an HmacSha256 overwrites everything it holds
-// (the key's outer state, the running inner hash) when it dies, and finish() its temporary outer hash.
-// A plain Sha256 is not secret and keeps its state until wipe() is called. Known-answer tests: FIPS 180-4
-// examples, RFC 4231 (HMAC) and RFC 5869 (HKDF) vectors, and on the station a comparison with Qt's
-// QMessageAuthenticationCode (tests/link, tests/link_station).
+// Secrets: HmacSha256Key's constructor wipes the padded key and the blocks made from it, its wipe() the
+// states; an HmacSha256 overwrites everything it holds (the key's outer state, the running inner
+// hash) when it dies, and finish() its temporary outer hash; HKDF wipes its key states and its last
+// output block. A plain Sha256 is not secret and keeps its state until wipe() is called.
 
 #include <array>
 #include <cstddef>
