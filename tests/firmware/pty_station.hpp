@@ -6,7 +6,10 @@
 // what a station core would not send (frames from another station's address, under a wrong key or
 // none) is written as raw frames. Its bridge's traffic is sniffed: every robot Status, NonceOffer and
 // AuthRefused heard, whoever it was addressed to (the robot's frames reach every bridge on its
-// channel). Sim is trackstation-robot-sim with both links. Every wait has a generous timeout.
+// channel). Sim is trackstation-robot-sim with both links. ARunningBRefused is where most of the
+// tests start (A running the paper square, B refused); the expect_* helpers are the checks both
+// files make of the same robot behaviour (the run's end, the failsafe, the EmergencyStop). Every wait
+// has a generous timeout.
 //
 // Thread: the test's. Times: wall clock [ms] since the first now_ms().
 
@@ -16,6 +19,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -39,6 +43,9 @@ namespace link = ts::link;
 namespace lst = ts::link::station;
 using ts::test_child::Child;
 using ts::test_child::Clock;
+
+/// The two stations' ids: A takes the robot first, B comes second.
+constexpr std::uint32_t kIdA = 0xA11CE001u, kIdB = 0xB0B00002u;
 
 /// [ms] of wall clock since the first call: every station's clock.
 inline std::uint64_t now_ms() {
@@ -279,6 +286,98 @@ inline void take_and_start(PtyStation& a) {
   ASSERT_TRUE(drive(
       {&a}, [&] { return a.state() == link::RobotState::kRunning; }, 20000))
       << "A: not running";
+}
+
+/// The two-station tests' sim options: 10 x, the robot 0.5 m right of the start (where take_and_start
+/// starts the square) and a failsafe of `failsafe_ms` of wall clock.
+inline std::vector<std::string> sim_options(const std::string& failsafe_ms = "3000") {
+  return {"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", failsafe_ms};
+}
+
+/// What a test of two stations on one robot starts from: the sim (with `options`), station A (holding
+/// `a_key`, if any) running the paper square on its first link, then station B (no key) on its
+/// second, which `expect_b_refused(a, b)` checks is refused, A still running. B comes up only once A
+/// runs, so that its Hello meets an owned robot. Each step asserts: call start() in
+/// ASSERT_NO_FATAL_FAILURE.
+struct ARunningBRefused {
+  void start(const std::vector<std::string>& options, const std::optional<link::LinkKey>& a_key,
+             const std::function<void(PtyStation& a, PtyStation& b)>& expect_b_refused) {
+    sim.emplace(options);
+    ASSERT_TRUE(sim->up);
+    a.emplace(sim->first, kIdA, 20, a_key);
+    ASSERT_NO_FATAL_FAILURE(take_and_start(*a));
+    b.emplace(sim->second, kIdB, 20);
+    ASSERT_NO_FATAL_FAILURE(expect_b_refused(*a, *b));
+    ASSERT_EQ(a->state(), link::RobotState::kRunning);
+  }
+  std::optional<Sim> sim;
+  std::optional<PtyStation> a, b;  ///< destroyed before the sim
+};
+
+/// The robot's last Status to `s` says its run has ended (finished or aborted).
+inline bool run_ended(const PtyStation& s) {
+  const auto st = s.link().robot_status();
+  return st && (st->state == link::RobotState::kFinished || st->state == link::RobotState::kAborted);
+}
+
+/// Pumps `stations` until the robot's Status to `a` says the run ended (2 min at most): it must have
+/// finished, without a fault.
+inline void expect_run_finishes(const std::vector<PtyStation*>& stations, const PtyStation& a) {
+  ASSERT_TRUE(drive(
+      stations, [&] { return run_ended(a); }, 120000))
+      << "A's run did not end";
+  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kFinished);
+  EXPECT_EQ(a.link().robot_status()->faults, 0);
+}
+
+/// A falls silent in its run while B pumps and calls `b_sends` (B's forged heartbeats): the robot's
+/// failsafe must abort the run (the first Status to A since, heard on B's bridge: kAborted for
+/// kHeartbeatTimeout) no sooner than `failsafe_ms` after A's last frame and within a margin of 4 s.
+inline void expect_failsafe_aborts_silent_a(PtyStation& a, PtyStation& b, std::uint64_t failsafe_ms,
+                                            const std::function<void()>& b_sends) {
+  const std::uint8_t a_address = a.link().source_address();
+  a.silent = true;
+  const std::uint64_t silent_from = *a.last_write_ms;
+  // The robot's first Status to A since A went silent saying it no longer runs, heard on B's bridge.
+  const std::size_t heard_before = b.heard.size();
+  auto ended = [&] {
+    return std::find_if(b.heard.begin() + static_cast<std::ptrdiff_t>(heard_before), b.heard.end(),
+                        [&](const HeardStatus& s) {
+                          return s.destination == a_address && s.status.state != link::RobotState::kRunning;
+                        });
+  };
+  ASSERT_TRUE(drive(
+      {&b}, [&] { return ended() != b.heard.end(); }, 60000, b_sends))
+      << "the run went on";
+  const auto h = ended();
+  EXPECT_EQ(h->status.state, link::RobotState::kAborted);
+  EXPECT_EQ(h->status.faults, link::fault::kHeartbeatTimeout);
+  const std::uint64_t after_ms = h->at_ms - silent_from;
+  std::printf("A silent from %llu ms, the robot aborted %llu ms later (failsafe %llu ms)\n",
+              static_cast<unsigned long long>(silent_from), static_cast<unsigned long long>(after_ms),
+              static_cast<unsigned long long>(failsafe_ms));
+  // Not before the failsafe's time (the simulator's clock slips behind the wall clock under load,
+  // never ahead), and within it plus a margin for a loaded machine; B's heartbeats kept nothing alive.
+  EXPECT_GE(after_ms, failsafe_ms - 50);
+  EXPECT_LE(after_ms, failsafe_ms + 4000);
+}
+
+/// After B's EmergencyStop in A's run: the robot's Status to A says it aborted for it; A still owns the
+/// robot, B does not.
+inline void expect_emergency_stop_obeyed(PtyStation& a, PtyStation& b) {
+  ASSERT_TRUE(drive(
+      {&a, &b},
+      [&] {
+        const auto s = a.link().robot_status();
+        return s && s->state != link::RobotState::kRunning;
+      },
+      30000))
+      << "no Status to A saying the run stopped";
+  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kAborted);
+  EXPECT_TRUE(a.link().robot_status()->faults & link::fault::kEmergencyStop)
+      << a.link().robot_status()->faults;
+  EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);  // A still owns the robot
+  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
 }
 
 }  // namespace ts::test_station

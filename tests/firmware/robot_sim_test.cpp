@@ -34,6 +34,7 @@
 #include "trackstation/link/frame.hpp"
 #include "trackstation/link/messages.hpp"
 #include "trackstation/link/upload.hpp"
+#include "wire_samples.hpp"
 
 namespace {
 
@@ -47,34 +48,6 @@ using ts::test_child::wait_exit;
 
 Child spawn(const std::vector<std::string>& args) {
   return ts::test_child::spawn(TS_ROBOT_SIM, args);
-}
-
-/// Sends a Hello (with `station_id`: asking for the robot) to `to` and waits for a Hello from it (for
-/// that station id, when one is given).
-std::optional<ts::link::Hello> hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence,
-                                              std::uint32_t station_id = 0) {
-  std::array<std::uint8_t, ts::link::kMaxWireFrameSize> wire{};
-  ts::link::Hello hello;
-  hello.station_id = station_id;
-  const auto n = ts::link::encode_message(hello, ts::link::address::kStation, to, sequence, wire);
-  if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) return std::nullopt;
-  ts::link::Deframer deframer;
-  std::optional<ts::link::Hello> got;
-  const auto end = Clock::now() + std::chrono::seconds(5);
-  std::array<std::uint8_t, 256> buffer{};
-  while (!got && Clock::now() < end) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
-    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
-    if (r <= 0) continue;
-    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
-                  [&](const ts::link::FrameView& f) {
-                    const auto h = ts::link::decode_message<ts::link::Hello>(f);
-                    if (f.header.source == to && h && (station_id == 0 || h->station_id == station_id))
-                      got = h;
-                  });
-  }
-  return got;
 }
 
 std::string temp_link(const char* name) {
@@ -102,6 +75,24 @@ void exchange(int fd, std::span<const std::uint8_t> wire, int timeout_ms, OnFram
     deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
                   [&](const ts::link::FrameView& f) { done = done || on_frame(f); });
   }
+}
+
+/// Sends a Hello (with `station_id`: asking for the robot) to `to` and waits for a Hello from it (for
+/// that station id, when one is given).
+std::optional<ts::link::Hello> hello_exchange(int fd, std::uint8_t to, std::uint8_t sequence,
+                                              std::uint32_t station_id = 0) {
+  std::array<std::uint8_t, ts::link::kMaxWireFrameSize> wire{};
+  ts::link::Hello hello;
+  hello.station_id = station_id;
+  const auto n = ts::link::encode_message(hello, ts::link::address::kStation, to, sequence, wire);
+  std::optional<ts::link::Hello> got;
+  if (!n) return got;
+  exchange(fd, std::span<const std::uint8_t>(wire).first(*n), 5000, [&](const ts::link::FrameView& f) {
+    const auto h = ts::link::decode_message<ts::link::Hello>(f);
+    if (f.header.source == to && h && (station_id == 0 || h->station_id == station_id)) got = h;
+    return got.has_value();
+  });
+  return got;
 }
 
 ts::link::LinkKey test_key(std::uint8_t seed) {
@@ -330,6 +321,91 @@ TEST(RobotSim, UnplugAndReplugAtTheSameLink) {
   ::close(c.err);
 }
 
+/// A station on the wall clock on the robot-sim's pty `fd`: take() the robot, then each turn() sends the
+/// upload of `samples` (Ts = 0.1 s) and, once the robot verified it, `start`; the test sends its own
+/// heartbeats with send() and sees every frame that comes back.
+class WallClockStation {
+ public:
+  WallClockStation(int fd, std::span<const ts::link::TrajectorySampleWire> samples,
+                   const ts::link::StartRun& start)
+      : fd_(fd), sender_(samples, 100, 1), start_(start) {}
+
+  /// [ms] of wall clock since this station was made.
+  std::uint32_t now_ms() const {
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0_).count());
+  }
+
+  /// Takes the robot as `station_id`: its answer assigns the session address every frame comes from.
+  ::testing::AssertionResult take(std::uint32_t station_id) {
+    const auto taken = hello_exchange(fd_, ts::link::address::robot(0), 0, station_id);
+    if (!taken) return ::testing::AssertionFailure() << "no Hello from the robot";
+    if (taken->session_address == 0)
+      return ::testing::AssertionFailure() << "the robot assigned no session address";
+    source_ = taken->session_address;
+    return ::testing::AssertionSuccess();
+  }
+
+  /// What the upload has due, as the frame it names (an UploadBegin or an UploadChunk).
+  void send(const ts::link::UploadOutgoing& out) {
+    if (out.type == ts::link::MessageType::kUploadBegin) {
+      send(out.begin);
+    } else {
+      send(out.chunk);
+    }
+  }
+  /// `msg` to the robot from the session address.
+  template <typename Msg>
+  void send(const Msg& msg) {
+    std::array<std::uint8_t, ts::link::kMaxWireFrameSize> wire{};
+    const auto n = ts::link::encode_message(msg, source_, ts::link::address::robot(0), sequence_++, wire);
+    ASSERT_TRUE(n.has_value());
+    const ssize_t w = ::write(fd_, wire.data(), *n);
+    ASSERT_EQ(w, static_cast<ssize_t>(*n)) << std::strerror(errno) << " at " << now_ms() << " ms";
+  }
+
+  /// One turn at `now` (of now_ms()): until the run is started, what the upload has due and, once it
+  /// is verified, the StartRun; then up to 2 ms for bytes, each frame that came to the upload and
+  /// then to on_frame(frame, its now_ms()). Fails when the upload has failed.
+  template <typename OnFrame>
+  ::testing::AssertionResult turn(std::uint32_t now, OnFrame on_frame) {
+    namespace link = ts::link;
+    if (!started_) {
+      sender_.tick(now);
+      while (auto out = sender_.poll(now)) send(*out);
+      if (sender_.state() == link::UploadSenderState::kFailed)
+        return ::testing::AssertionFailure() << "the upload failed at " << now << " ms";
+      if (sender_.state() == link::UploadSenderState::kDone) {
+        send(start_);
+        started_ = true;
+      }
+    }
+    pollfd p{fd_, POLLIN, 0};
+    ::poll(&p, 1, 2);
+    const ssize_t n = ::read(fd_, buffer_.data(), buffer_.size());
+    if (n <= 0) return ::testing::AssertionSuccess();
+    deframer_.feed(std::span<const std::uint8_t>(buffer_).first(static_cast<std::size_t>(n)),
+                   [&](const link::FrameView& f) {
+                     const std::uint32_t t = now_ms();
+                     if (auto m = link::decode_message<link::UploadAck>(f)) sender_.on_ack(*m, t);
+                     if (auto m = link::decode_message<link::UploadResult>(f)) sender_.on_result(*m, t);
+                     on_frame(f, t);
+                   });
+    return ::testing::AssertionSuccess();
+  }
+
+ private:
+  int fd_;
+  Clock::time_point t0_ = Clock::now();
+  ts::link::UploadSender sender_;
+  ts::link::StartRun start_;
+  ts::link::Deframer deframer_;
+  std::array<std::uint8_t, 512> buffer_{};
+  std::uint8_t source_ = 0;
+  std::uint8_t sequence_ = 1;  // 0 was the Hello's
+  bool started_ = false;
+};
+
 TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
   namespace link = ts::link;
   namespace core = ts::core;
@@ -344,74 +420,28 @@ TEST(RobotSim, PaperSquareOverThePtyAt20xMatchesCoreClosedLoop) {
                             core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20},
                             core::HeadingChange{M_PI / 2}, core::Straight{0.1, 20}}};
   const core::Trajectory trajectory = core::sample_segments(square, 0.1);
-  std::vector<link::TrajectorySampleWire> samples;
-  for (const auto& r : trajectory.samples)
-    samples.push_back({static_cast<float>(r.x_m), static_cast<float>(r.y_m), static_cast<float>(r.theta_rad),
-                       static_cast<float>(r.v_mps), static_cast<float>(r.omega_radps)});
-  const std::uint32_t hash = link::trajectory_hash(100, samples);
+  const std::vector<link::TrajectorySampleWire> samples = ts::firmware::testing::wire_samples(trajectory);
 
   // A station on the real clock. Heartbeats every 10 ms of wall time = 200 ms of simulated time at 20x;
   // the failsafe timeout is the default 0.5 s of wall time (10 s simulated).
-  const auto t0 = Clock::now();
-  auto now_ms = [&] {
-    return static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
-  };
-  // Take the robot: its answer assigns the session address every frame comes from.
-  const auto taken = hello_exchange(fd, link::address::robot(0), 0, 0x5EED0001u);
-  ASSERT_TRUE(taken.has_value());
-  ASSERT_NE(taken->session_address, 0);
-  const std::uint8_t source = taken->session_address;
-  std::uint8_t seq = 1;
-  auto send = [&](const auto& msg) {
-    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const auto n = link::encode_message(msg, source, link::address::robot(0), seq++, wire);
-    ASSERT_TRUE(n.has_value());
-    const ssize_t w = ::write(fd, wire.data(), *n);
-    ASSERT_EQ(w, static_cast<ssize_t>(*n)) << std::strerror(errno) << " at " << now_ms() << " ms";
-  };
-  link::UploadSender sender(samples, 100, 1);
-  link::Deframer deframer;
+  WallClockStation station(fd, samples,
+                           link::StartRun{link::trajectory_hash(100, samples), 0.0f, -0.5f, 0.0f});
+  ASSERT_TRUE(station.take(0x5EED0001u));
   std::vector<link::RobotState> states;
   std::map<std::uint32_t, link::TelemetryPose> poses;
   std::map<std::uint32_t, link::TelemetryControl> controls;
-  bool started = false;
   std::uint32_t last_heartbeat = 0;
-  std::array<std::uint8_t, 512> buffer{};
-  while (now_ms() < 30000 && !(states.size() > 0 && states.back() == link::RobotState::kFinished)) {
-    const std::uint32_t now = now_ms();
+  while (station.now_ms() < 30000 && !(states.size() > 0 && states.back() == link::RobotState::kFinished)) {
+    const std::uint32_t now = station.now_ms();
     if (now - last_heartbeat >= 10) {
       last_heartbeat = now;
-      send(link::Heartbeat{now, 0});
+      station.send(link::Heartbeat{now, 0});
     }
-    if (!started) {
-      sender.tick(now);
-      while (auto out = sender.poll(now)) {
-        if (out->type == link::MessageType::kUploadBegin) {
-          send(out->begin);
-        } else {
-          send(out->chunk);
-        }
-      }
-      ASSERT_NE(sender.state(), link::UploadSenderState::kFailed);
-      if (sender.state() == link::UploadSenderState::kDone) {
-        send(link::StartRun{hash, 0.0f, -0.5f, 0.0f});
-        started = true;
-      }
-    }
-    pollfd p{fd, POLLIN, 0};
-    ::poll(&p, 1, 2);
-    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
-    if (n <= 0) continue;
-    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(n)),
-                  [&](const link::FrameView& f) {
-                    const std::uint32_t t = now_ms();
-                    if (auto m = link::decode_message<link::UploadAck>(f)) sender.on_ack(*m, t);
-                    if (auto m = link::decode_message<link::UploadResult>(f)) sender.on_result(*m, t);
-                    if (auto m = link::decode_message<link::Status>(f)) states.push_back(m->state);
-                    if (auto m = link::decode_message<link::TelemetryPose>(f)) poses[m->t_ms] = *m;
-                    if (auto m = link::decode_message<link::TelemetryControl>(f)) controls[m->t_ms] = *m;
-                  });
+    ASSERT_TRUE(station.turn(now, [&](const link::FrameView& f, std::uint32_t) {
+      if (auto m = link::decode_message<link::Status>(f)) states.push_back(m->state);
+      if (auto m = link::decode_message<link::TelemetryPose>(f)) poses[m->t_ms] = *m;
+      if (auto m = link::decode_message<link::TelemetryControl>(f)) controls[m->t_ms] = *m;
+    }));
   }
   ::close(fd);
   ::kill(c.pid, SIGTERM);
@@ -460,72 +490,30 @@ TEST(RobotSim, FailsafeIsHalfASecondOfWallTimeAtSpeed20) {
   // A straight line of 60 s (3 s of wall time at 20 x), 601 samples at Ts = 0.1 s.
   std::vector<link::TrajectorySampleWire> samples;
   for (int k = 0; k <= 600; ++k) samples.push_back({0.01f * static_cast<float>(k), 0.0f, 0.0f, 0.1f, 0.0f});
-  const std::uint32_t hash = link::trajectory_hash(100, samples);
-  const auto t0 = Clock::now();
-  auto now_ms = [&] {
-    return static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
-  };
-  // Take the robot: its answer assigns the session address every frame comes from.
-  const auto taken = hello_exchange(fd, link::address::robot(0), 0, 0x5EED0002u);
-  ASSERT_TRUE(taken.has_value());
-  ASSERT_NE(taken->session_address, 0);
-  const std::uint8_t source = taken->session_address;
-  std::uint8_t seq = 1;
-  auto send = [&](const auto& msg) {
-    std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-    const auto n = link::encode_message(msg, source, link::address::robot(0), seq++, wire);
-    ASSERT_TRUE(n.has_value());
-    ASSERT_EQ(::write(fd, wire.data(), *n), static_cast<ssize_t>(*n)) << std::strerror(errno);
-  };
-  link::UploadSender sender(samples, 100, 1);
-  link::Deframer deframer;
+  WallClockStation station(fd, samples,
+                           link::StartRun{link::trajectory_hash(100, samples), 0.0f, 0.0f, 0.0f});
+  ASSERT_TRUE(station.take(0x5EED0002u));
   std::optional<std::uint32_t> running_ms, aborted_ms, last_heartbeat_ms;
   std::uint16_t aborted_faults = 0;
-  bool started = false;
   std::uint32_t last_heartbeat = 0;
-  std::array<std::uint8_t, 512> buffer{};
-  while (now_ms() < 20000 && !aborted_ms) {
-    const std::uint32_t now = now_ms();
+  while (station.now_ms() < 20000 && !aborted_ms) {
+    const std::uint32_t now = station.now_ms();
     // 5 Hz until 1 s of wall time after the start, then silence.
     const bool heartbeating = !running_ms || now < *running_ms + 1000;
     if (heartbeating && now - last_heartbeat >= 200) {
       last_heartbeat = now;
-      send(link::Heartbeat{now, 0});
+      station.send(link::Heartbeat{now, 0});
       if (running_ms) last_heartbeat_ms = now;
     }
-    if (!started) {
-      sender.tick(now);
-      while (auto out = sender.poll(now)) {
-        if (out->type == link::MessageType::kUploadBegin) {
-          send(out->begin);
-        } else {
-          send(out->chunk);
+    ASSERT_TRUE(station.turn(now, [&](const link::FrameView& f, std::uint32_t t) {
+      if (auto m = link::decode_message<link::Status>(f)) {
+        if (m->state == link::RobotState::kRunning && !running_ms) running_ms = t;
+        if (m->state == link::RobotState::kAborted && !aborted_ms) {
+          aborted_ms = t;
+          aborted_faults = m->faults;
         }
       }
-      ASSERT_NE(sender.state(), link::UploadSenderState::kFailed);
-      if (sender.state() == link::UploadSenderState::kDone) {
-        send(link::StartRun{hash, 0.0f, 0.0f, 0.0f});
-        started = true;
-      }
-    }
-    pollfd p{fd, POLLIN, 0};
-    ::poll(&p, 1, 2);
-    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
-    if (n <= 0) continue;
-    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(n)),
-                  [&](const link::FrameView& f) {
-                    const std::uint32_t t = now_ms();
-                    if (auto m = link::decode_message<link::UploadAck>(f)) sender.on_ack(*m, t);
-                    if (auto m = link::decode_message<link::UploadResult>(f)) sender.on_result(*m, t);
-                    if (auto m = link::decode_message<link::Status>(f)) {
-                      if (m->state == link::RobotState::kRunning && !running_ms) running_ms = t;
-                      if (m->state == link::RobotState::kAborted && !aborted_ms) {
-                        aborted_ms = t;
-                        aborted_faults = m->faults;
-                      }
-                    }
-                  });
+    }));
   }
   ::close(fd);
   ::kill(c.pid, SIGTERM);

@@ -29,8 +29,6 @@ namespace {
 
 using namespace ts::test_station;
 
-constexpr std::uint32_t kIdA = 0xA11CE001u, kIdB = 0xB0B00002u;
-
 link::LinkKey test_key(std::uint8_t seed) {
   link::LinkKey k{};
   for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(seed * 31u + i * 7u + 1u);
@@ -55,8 +53,11 @@ struct KeyFile {
   static inline int count = 0;
 };
 
+/// sim_options() with the robot's key file.
 std::vector<std::string> keyed_sim(const KeyFile& key, const std::string& failsafe_ms = "3000") {
-  return {"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", failsafe_ms, "--key-file", key.path};
+  std::vector<std::string> options = sim_options(failsafe_ms);
+  options.insert(options.end(), {"--key-file", key.path});
+  return options;
 }
 
 bool handshake_failed(const PtyStation& s) {
@@ -100,17 +101,10 @@ void expect_authenticated(const PtyStation& a, const link::LinkKey& key) {
 // unkeyed or keyed under another key, are refused one by one while A's run goes on to its end.
 TEST(KeyedTwoStations, StationWithoutTheKeyCannotTakeTheRobotNorForgeItsCommands) {
   const KeyFile key(test_key(1));
-  Sim sim(keyed_sim(key));
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20, test_key(1));
-  take_and_start(a);
-  if (HasFatalFailure()) return;
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(ab.start(keyed_sim(key), test_key(1), expect_refused_for_no_key));
+  PtyStation &a = *ab.a, &b = *ab.b;
   expect_authenticated(a, test_key(1));
-
-  PtyStation b(sim.second, kIdB, 20);
-  expect_refused_for_no_key(a, b);
-  if (HasFatalFailure()) return;
-  ASSERT_EQ(a.state(), link::RobotState::kRunning);
 
   const std::uint8_t a_address = a.link().source_address();
   const link::KeySchedule wrong(test_key(99));
@@ -166,15 +160,7 @@ TEST(KeyedTwoStations, StationWithoutTheKeyCannotTakeTheRobotNorForgeItsCommands
   }
 
   // A's run goes on to its end, A still on its authenticated link.
-  ASSERT_TRUE(drive(
-      {&a, &b},
-      [&] {
-        const auto s = a.link().robot_status();
-        return s && (s->state == link::RobotState::kFinished || s->state == link::RobotState::kAborted);
-      },
-      120000));
-  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kFinished);
-  EXPECT_EQ(a.link().robot_status()->faults, 0);
+  ASSERT_NO_FATAL_FAILURE(expect_run_finishes({&a, &b}, a));
   EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);
   expect_authenticated(a, test_key(1));
   EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
@@ -186,15 +172,10 @@ TEST(KeyedTwoStations, StationWithoutTheKeyCannotTakeTheRobotNorForgeItsCommands
 TEST(KeyedTwoStations, ForgedHeartbeatsDoNotKeepTheRunAlive) {
   constexpr std::uint64_t kFailsafeMs = 1000;  // of wall clock, as two_stations_test.cpp
   const KeyFile key(test_key(2));
-  Sim sim(keyed_sim(key, std::to_string(kFailsafeMs)));
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20, test_key(2));
-  take_and_start(a);
-  if (HasFatalFailure()) return;
-  PtyStation b(sim.second, kIdB, 20);
-  expect_refused_for_no_key(a, b);
-  if (HasFatalFailure()) return;
-  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(
+      ab.start(keyed_sim(key, std::to_string(kFailsafeMs)), test_key(2), expect_refused_for_no_key));
+  PtyStation &a = *ab.a, &b = *ab.b;
 
   const std::uint8_t a_address = a.link().source_address();
   const std::uint32_t run = a.link().run_wanted();
@@ -221,28 +202,8 @@ TEST(KeyedTwoStations, ForgedHeartbeatsDoNotKeepTheRunAlive) {
         b.send_raw_keyed(link::KeyedHeartbeat{uptime, 0, run}, a_address, ++counter, 0x5eed5eedull, wrong);
     }
   };
-  a.silent = true;
-  const std::uint64_t silent_from = *a.last_write_ms;
-  const std::size_t heard_before = b.heard.size();
   const std::size_t refusals_before = b.bridge().refusals.size();
-  auto ended = [&] {
-    return std::find_if(b.heard.begin() + static_cast<std::ptrdiff_t>(heard_before), b.heard.end(),
-                        [&](const HeardStatus& s) {
-                          return s.destination == a_address && s.status.state != link::RobotState::kRunning;
-                        });
-  };
-  ASSERT_TRUE(drive(
-      {&b}, [&] { return ended() != b.heard.end(); }, 60000, b_heartbeats))
-      << "the run went on";
-  const auto h = ended();
-  EXPECT_EQ(h->status.state, link::RobotState::kAborted);
-  EXPECT_EQ(h->status.faults, link::fault::kHeartbeatTimeout);
-  const std::uint64_t after_ms = h->at_ms - silent_from;
-  std::printf("A silent from %llu ms, the robot aborted %llu ms later (failsafe %llu ms)\n",
-              static_cast<unsigned long long>(silent_from), static_cast<unsigned long long>(after_ms),
-              static_cast<unsigned long long>(kFailsafeMs));
-  EXPECT_GE(after_ms, kFailsafeMs - 50);
-  EXPECT_LE(after_ms, kFailsafeMs + 4000);
+  ASSERT_NO_FATAL_FAILURE(expect_failsafe_aborts_silent_a(a, b, kFailsafeMs, b_heartbeats));
   // The forged heartbeats were refused, not ignored unheard.
   const auto& r = b.bridge().refusals;
   EXPECT_TRUE(
@@ -257,28 +218,11 @@ TEST(KeyedTwoStations, ForgedHeartbeatsDoNotKeepTheRunAlive) {
 // (3) B's EmergencyStop, unkeyed and obeyed from anyone, stops A's keyed run.
 TEST(KeyedTwoStations, UnkeyedEmergencyStopStopsTheKeyedRun) {
   const KeyFile key(test_key(3));
-  Sim sim(keyed_sim(key));
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20, test_key(3));
-  take_and_start(a);
-  if (HasFatalFailure()) return;
-  PtyStation b(sim.second, kIdB, 20);
-  expect_refused_for_no_key(a, b);
-  if (HasFatalFailure()) return;
-  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(ab.start(keyed_sim(key), test_key(3), expect_refused_for_no_key));
+  PtyStation &a = *ab.a, &b = *ab.b;
   b.link().emergency_stop(now_ms());
-  ASSERT_TRUE(drive(
-      {&a, &b},
-      [&] {
-        const auto s = a.link().robot_status();
-        return s && s->state != link::RobotState::kRunning;
-      },
-      30000));
-  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kAborted);
-  EXPECT_TRUE(a.link().robot_status()->faults & link::fault::kEmergencyStop)
-      << a.link().robot_status()->faults;
-  EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);
-  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
+  expect_emergency_stop_obeyed(a, b);
 }
 
 /// The first keyed StartRun `s` writes, as written (recorded by on_write).
@@ -315,6 +259,20 @@ bool stays_not_running(PtyStation& s, int ms) {
       },
       ms);
   return !ran;
+}
+
+/// `s` writes the recorded StartRun again: the robot must refuse it for `reason` (an AuthRefused to
+/// `address` heard on s's bridge) and not run it. `step` names the replay in a failure.
+void expect_replay_refused(PtyStation& s, const StartRecorder& recorded, std::uint8_t address,
+                           link::AuthRefusal reason, const std::string& step) {
+  const std::size_t from = s.bridge().refusals.size();
+  s.write_bytes(recorded.bytes);
+  EXPECT_TRUE(drive(
+      {&s},
+      [&] { return refusal_heard(s, from, address, link::MessageType::kStart, recorded.counter, reason); },
+      5000))
+      << "replay " << step << ": no AuthRefused with reason " << static_cast<int>(reason);
+  EXPECT_TRUE(stays_not_running(s, 1500)) << "replay " << step << ": the robot ran it";
 }
 
 // (4) A's keyed StartRun, recorded as written, replayed: after the run's Stop (stale counter), after a
@@ -355,17 +313,7 @@ TEST(KeyedTwoStations, ReplayedStartRunIsRefusedAfterTheRunAStationRestartAndARo
   if (HasFatalFailure()) return;
 
   // After the run: the counter is not above the last accepted one.
-  std::size_t from = a->bridge().refusals.size();
-  a->write_bytes(recorded.bytes);
-  EXPECT_TRUE(drive(
-      {a.get()},
-      [&] {
-        return refusal_heard(*a, from, a_address, link::MessageType::kStart, recorded.counter,
-                             link::AuthRefusal::kStaleCounter);
-      },
-      5000))
-      << "replay after the run: no kStaleCounter";
-  EXPECT_TRUE(stays_not_running(*a, 1500));
+  expect_replay_refused(*a, recorded, a_address, link::AuthRefusal::kStaleCounter, "after the run");
   // The trajectory is still runnable: A's own StartRun runs it.
   a->link().start_run(link::trajectory_hash(100, paper_square()), 0.0f, -0.5f, 0.0f, now_ms());
   ASSERT_TRUE(drive(
@@ -385,17 +333,7 @@ TEST(KeyedTwoStations, ReplayedStartRunIsRefusedAfterTheRunAStationRestartAndARo
   ASSERT_EQ(a->link().source_address(), a_address);
   ASSERT_LT(a->link().stats().tx_frames, recorded.counter)
       << "A' already sent more frames than the recorded counter: the replay would be stale, not a bad tag";
-  from = a->bridge().refusals.size();
-  a->write_bytes(recorded.bytes);
-  EXPECT_TRUE(drive(
-      {a.get()},
-      [&] {
-        return refusal_heard(*a, from, a_address, link::MessageType::kStart, recorded.counter,
-                             link::AuthRefusal::kBadTag);
-      },
-      5000))
-      << "replay after a station restart: no kBadTag";
-  EXPECT_TRUE(stays_not_running(*a, 1500));
+  expect_replay_refused(*a, recorded, a_address, link::AuthRefusal::kBadTag, "after a station restart");
   EXPECT_EQ(a->link().link_state(), lst::LinkState::kUp);
   a.reset();
 
@@ -443,7 +381,7 @@ std::vector<link::TelemetrySample> telemetry(const PtyStation& s) {
 TEST(KeyedTwoStations, PaperSquareOverTheKeyedLinkMatchesTheUnkeyedRunSampleForSample) {
   const KeyFile key(test_key(5));
   Sim keyed(keyed_sim(key));
-  Sim plain({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
+  Sim plain(sim_options());
   ASSERT_TRUE(keyed.up);
   ASSERT_TRUE(plain.up);
   PtyStation k(keyed.first, kIdA, 20, test_key(5));
@@ -473,14 +411,7 @@ TEST(KeyedTwoStations, PaperSquareOverTheKeyedLinkMatchesTheUnkeyedRunSampleForS
     s->link().start_run(link::trajectory_hash(100, samples), 0.0f, -0.5f, 0.0f, now_ms());
   }
   ASSERT_TRUE(drive(
-      both,
-      [&] {
-        return all([](PtyStation& s) {
-          const auto st = s.link().robot_status();
-          return st && (st->state == link::RobotState::kFinished || st->state == link::RobotState::kAborted);
-        });
-      },
-      120000));
+      both, [&] { return all([](PtyStation& s) { return run_ended(s); }); }, 120000));
   // The last samples may follow the Status: a moment for them.
   drive(
       both, [] { return false; }, 500);

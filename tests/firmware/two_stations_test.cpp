@@ -21,10 +21,13 @@ namespace {
 
 using namespace ts::test_station;
 
-constexpr std::uint32_t kIdA = 0xA11CE001u, kIdB = 0xB0B00002u;
-
-bool refused_for_ownership(const PtyStation& b) {
-  return b.link().owned_by_another_station() && b.link().stats().ownership_refusals > 0;
+/// B's Hello is refused while A owns the robot: its core says the robot is another station's.
+void expect_refused_for_ownership(PtyStation& a, PtyStation& b) {
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE(drive(
+      {&a, &b},
+      [&] { return b.link().owned_by_another_station() && b.link().stats().ownership_refusals > 0; }, 20000))
+      << "B: not refused";
 }
 
 // (a) B's Hello is refused and its handshake failure says why; (b) its Stop does not stop A's run,
@@ -33,17 +36,9 @@ TEST(TwoStations, SecondStationCannotTakeOrStopTheRunAndTakesTheRobotOnceFree) {
   // 10 x: the square's 80 s take 8 s; a failsafe of 3 s of wall clock keeps this test about
   // ownership on a loaded machine (TwoStations.OtherStationsHeartbeatsDoNotKeepTheRunAlive is the
   // failsafe's).
-  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20);
-  take_and_start(a);
-  if (HasFatalFailure()) return;
-
-  PtyStation b(sim.second, kIdB, 20);
-  ASSERT_TRUE(b.ok());
-  ASSERT_TRUE(drive(
-      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
-      << "B: not refused";
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(ab.start(sim_options(), std::nullopt, expect_refused_for_ownership));
+  PtyStation &a = *ab.a, &b = *ab.b;
   EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
   b.link().stop_run(now_ms());
   // B's handshake fails after 3 s with the reason; A's run goes on.
@@ -55,15 +50,7 @@ TEST(TwoStations, SecondStationCannotTakeOrStopTheRunAndTakesTheRobotOnceFree) {
   b.link().stop_run(now_ms());  // and once more, later in the run
 
   // The robot's Status (the telemetry's flags may tell A first).
-  ASSERT_TRUE(drive(
-      {&a, &b},
-      [&] {
-        const auto s = a.link().robot_status();
-        return s && (s->state == link::RobotState::kFinished || s->state == link::RobotState::kAborted);
-      },
-      120000));
-  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kFinished);
-  EXPECT_EQ(a.link().robot_status()->faults, 0);
+  ASSERT_NO_FATAL_FAILURE(expect_run_finishes({&a, &b}, a));
   // The robot's frames reached B's bridge too (for A's session address); B's core ignored them.
   const std::uint8_t a_address = a.link().source_address();
   EXPECT_TRUE(drive(
@@ -92,17 +79,10 @@ TEST(TwoStations, SecondStationCannotTakeOrStopTheRunAndTakesTheRobotOnceFree) {
 // robot at rest and free, B takes it.
 TEST(TwoStations, OtherStationsHeartbeatsDoNotKeepTheRunAlive) {
   constexpr std::uint64_t kFailsafeMs = 1000;  // of wall clock
-  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", std::to_string(kFailsafeMs)});
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20);
-  take_and_start(a);
-  if (HasFatalFailure()) return;
-  PtyStation b(sim.second, kIdB, 20);
-  ASSERT_TRUE(b.ok());
-  ASSERT_TRUE(drive(
-      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
-      << "B: not refused";
-  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(
+      ab.start(sim_options(std::to_string(kFailsafeMs)), std::nullopt, expect_refused_for_ownership));
+  PtyStation &a = *ab.a, &b = *ab.b;
 
   const std::uint8_t a_address = a.link().source_address();
   const std::uint8_t other_address =
@@ -115,30 +95,7 @@ TEST(TwoStations, OtherStationsHeartbeatsDoNotKeepTheRunAlive) {
     b.send_raw(link::Heartbeat{static_cast<std::uint32_t>(now), 0}, link::address::kStation);
     b.send_raw(link::Heartbeat{static_cast<std::uint32_t>(now), 0}, other_address);
   };
-  a.silent = true;
-  const std::uint64_t silent_from = *a.last_write_ms;
-  // The robot's first Status to A since A went silent saying it no longer runs, heard on B's bridge.
-  const std::size_t heard_before = b.heard.size();
-  auto ended = [&] {
-    return std::find_if(b.heard.begin() + static_cast<std::ptrdiff_t>(heard_before), b.heard.end(),
-                        [&](const HeardStatus& s) {
-                          return s.destination == a_address && s.status.state != link::RobotState::kRunning;
-                        });
-  };
-  ASSERT_TRUE(drive(
-      {&a, &b}, [&] { return ended() != b.heard.end(); }, 60000, b_heartbeats))
-      << "the run went on";
-  const auto h = ended();
-  EXPECT_EQ(h->status.state, link::RobotState::kAborted);
-  EXPECT_EQ(h->status.faults, link::fault::kHeartbeatTimeout);
-  const std::uint64_t after_ms = h->at_ms - silent_from;
-  std::printf("A silent from %llu ms, the robot aborted %llu ms later (failsafe %llu ms)\n",
-              static_cast<unsigned long long>(silent_from), static_cast<unsigned long long>(after_ms),
-              static_cast<unsigned long long>(kFailsafeMs));
-  // Not before the failsafe's time (the simulator's clock slips behind the wall clock under load,
-  // never ahead), and within it plus a margin for a loaded machine; B's heartbeats kept nothing alive.
-  EXPECT_GE(after_ms, kFailsafeMs - 50);
-  EXPECT_LE(after_ms, kFailsafeMs + 4000);
+  ASSERT_NO_FATAL_FAILURE(expect_failsafe_aborts_silent_a(a, b, kFailsafeMs, b_heartbeats));
 
   ASSERT_TRUE(drive(
       {&b}, [&] { return b.link().link_state() == lst::LinkState::kUp; }, 30000, b_heartbeats))
@@ -149,34 +106,15 @@ TEST(TwoStations, OtherStationsHeartbeatsDoNotKeepTheRunAlive) {
 
 // (d) B's EmergencyStop, obeyed from anyone, stops A's run.
 TEST(TwoStations, OtherStationsEmergencyStopStopsTheRun) {
-  Sim sim({"--speed", "10", "--initial", "0,-0.5,0", "--failsafe-ms", "3000"});
-  ASSERT_TRUE(sim.up);
-  PtyStation a(sim.first, kIdA, 20);
-  take_and_start(a);
-  if (HasFatalFailure()) return;
-  PtyStation b(sim.second, kIdB, 20);
-  ASSERT_TRUE(b.ok());
-  ASSERT_TRUE(drive(
-      {&a, &b}, [&] { return refused_for_ownership(b); }, 20000))
-      << "B: not refused";
-  ASSERT_EQ(a.state(), link::RobotState::kRunning);
+  ARunningBRefused ab;
+  ASSERT_NO_FATAL_FAILURE(ab.start(sim_options(), std::nullopt, expect_refused_for_ownership));
+  PtyStation &a = *ab.a, &b = *ab.b;
   b.link().emergency_stop(now_ms());
   ASSERT_TRUE(drive(
       {&a, &b}, [&] { return a.state() != link::RobotState::kRunning; }, 30000));
   EXPECT_EQ(a.state(), link::RobotState::kAborted);
   // The robot's Status says why (the telemetry's flags may have told A first).
-  ASSERT_TRUE(drive(
-      {&a, &b},
-      [&] {
-        const auto s = a.link().robot_status();
-        return s && s->state != link::RobotState::kRunning;
-      },
-      30000));
-  EXPECT_EQ(a.link().robot_status()->state, link::RobotState::kAborted);
-  EXPECT_TRUE(a.link().robot_status()->faults & link::fault::kEmergencyStop)
-      << a.link().robot_status()->faults;
-  EXPECT_EQ(a.link().link_state(), lst::LinkState::kUp);  // A still owns the robot
-  EXPECT_NE(b.link().link_state(), lst::LinkState::kUp);
+  expect_emergency_stop_obeyed(a, b);
 }
 
 // `trackstation run` on the second link while A holds the robot through the first: it gives up

@@ -75,11 +75,56 @@ RunPlan straight_plan(double seconds) {
   return plan;
 }
 
+/// What a RunProcedure ended with, and what the test counted on the way.
 struct Outcome {
   std::optional<bool> ok;
   QString reason;
   std::vector<QString> details;
   std::size_t telemetry = 0;
+
+  /// Keeps `run`'s done(ok, reason) here.
+  void watch(RunProcedure& run) {
+    QObject::connect(&run, &RunProcedure::done, [this](bool succeeded, const QString& why) {
+      ok = succeeded;
+      reason = why;
+    });
+  }
+  /// Counts the telemetry samples `session` delivers.
+  void count_telemetry(Session& session) {
+    QObject::connect(&session, &Session::telemetry, [this](const TelemetrySample&) { ++telemetry; });
+  }
+};
+
+/// Begins `run` on the stepped transport `t`, steps until it runs (or has ended), then `ms` of
+/// simulated time more; `running_at_ms` is when it was seen running. Fails naming the step.
+::testing::AssertionResult begin_and_step(InProcessTransport& t, RunProcedure& run, const Outcome& o,
+                                          std::uint64_t ms, std::uint64_t& running_at_ms) {
+  if (!run.begin()) return ::testing::AssertionFailure() << "begin() refused";
+  if (!step_until(t, [&] { return run.phase() == RunPhase::kRunning || o.ok; }))
+    return ::testing::AssertionFailure() << "the run did not start within 120 s";
+  running_at_ms = t.now_ms();
+  if (!step_until(t, [&] { return t.now_ms() > running_at_ms + ms; }))
+    return ::testing::AssertionFailure() << "simulated time stood still";
+  return ::testing::AssertionSuccess();
+}
+
+/// A Session on the stepped transport with a run of straight_plan(seconds) on it: its outcome
+/// watched, and the Session's last reconnected(text) kept.
+struct SteppedRun {
+  explicit SteppedRun(double seconds) : run(session, straight_plan(seconds)) {
+    o.watch(run);
+    QObject::connect(&session, &Session::reconnected, [this](const QString& text) { recovered = text; });
+  }
+  /// begin_and_step() on this run; running_at_ms is when it was seen running.
+  ::testing::AssertionResult begin_and_step(std::uint64_t ms) {
+    return ::ts::link::station::begin_and_step(transport, run, o, ms, running_at_ms);
+  }
+  InProcessTransport transport{stepped()};
+  Session session{transport};
+  RunProcedure run;
+  Outcome o;
+  QString recovered;
+  std::uint64_t running_at_ms = 0;
 };
 
 TEST(InProcess, ShortRunToFinished) {
@@ -87,11 +132,8 @@ TEST(InProcess, ShortRunToFinished) {
   Session session(transport);
   RunProcedure run(session, straight_plan(3.0));
   Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
-  QObject::connect(&session, &Session::telemetry, [&](const TelemetrySample&) { ++o.telemetry; });
+  o.watch(run);
+  o.count_telemetry(session);
   ASSERT_TRUE(run.begin());
   ASSERT_TRUE(wait_until([&] { return o.ok.has_value(); }));
   EXPECT_TRUE(*o.ok) << o.reason.toStdString();
@@ -111,11 +153,8 @@ TEST(InProcess, HoldAfterUploadWaitsForStart) {
   plan.hold_after_upload = true;
   RunProcedure run(session, plan);
   Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
-  QObject::connect(&session, &Session::telemetry, [&](const TelemetrySample&) { ++o.telemetry; });
+  o.watch(run);
+  o.count_telemetry(session);
   EXPECT_FALSE(run.start());  // nothing uploaded yet
   ASSERT_TRUE(run.begin());
   ASSERT_TRUE(wait_until([&] { return run.phase() == RunPhase::kReady || o.ok.has_value(); }));
@@ -137,10 +176,7 @@ TEST(InProcess, ParameterMismatchFailsTheRun) {
   plan.parameters.sample_time_ms = 0;  // the robot refuses it and reads back what it has
   RunProcedure run(session, plan);
   Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
+  o.watch(run);
   ASSERT_TRUE(run.begin());
   ASSERT_TRUE(wait_until([&] { return o.ok.has_value(); }));
   EXPECT_FALSE(*o.ok);
@@ -149,93 +185,61 @@ TEST(InProcess, ParameterMismatchFailsTheRun) {
 }
 
 TEST(InProcess, UnplugLongerThanTheFailsafeIsReportedTruthfully) {
-  InProcessTransport transport(stepped());
-  Session session(transport);
-  RunProcedure run(session, straight_plan(20.0));
-  Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
-  QString recovered;
-  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
-  ASSERT_TRUE(run.begin());
-  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
-  const std::uint64_t t0 = session.now_ms();
-  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 2000; }));
-  transport.unplug();
-  EXPECT_EQ(session.link_state(), LinkState::kLost);
-  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 4000; }));  // 2 s away: failsafe
-  transport.replug();
-  ASSERT_TRUE(step_until(transport, [&] { return o.ok.has_value(); }));
-  EXPECT_FALSE(*o.ok);
+  SteppedRun r(20.0);
+  ASSERT_TRUE(r.begin_and_step(2000));
+  r.transport.unplug();
+  EXPECT_EQ(r.session.link_state(), LinkState::kLost);
+  ASSERT_TRUE(step_until(r.transport,
+                         [&] { return r.session.now_ms() > r.running_at_ms + 4000; }));  // 2 s away: failsafe
+  r.transport.replug();
+  ASSERT_TRUE(step_until(r.transport, [&] { return r.o.ok.has_value(); }));
+  EXPECT_FALSE(*r.o.ok);
   // Either the robot tells its state after the reconnect (a Status) or the station says it does not
   // know and then finds the robot silent; it never claims the run is going on.
-  if (recovered.startsWith("reconnected; robot state aborted")) {
-    EXPECT_TRUE(o.reason.contains("heartbeat timeout")) << o.reason.toStdString();
+  if (r.recovered.startsWith("reconnected; robot state aborted")) {
+    EXPECT_TRUE(r.o.reason.contains("heartbeat timeout")) << r.o.reason.toStdString();
   } else {
-    EXPECT_EQ(recovered.toStdString(),
+    EXPECT_EQ(r.recovered.toStdString(),
               "reconnected; robot state unknown (no Status or telemetry since; last known running)");
-    EXPECT_TRUE(o.reason.startsWith("the robot is not running: no telemetry for 3"))
-        << o.reason.toStdString();
+    EXPECT_TRUE(r.o.reason.startsWith("the robot is not running: no telemetry for 3"))
+        << r.o.reason.toStdString();
   }
   // The robot is at rest (within the plant's noise).
-  EXPECT_NEAR(transport.system()->wheel_speeds().left_mps, 0.0, 1e-3);
-  EXPECT_NEAR(transport.system()->wheel_speeds().right_mps, 0.0, 1e-3);
+  EXPECT_NEAR(r.transport.system()->wheel_speeds().left_mps, 0.0, 1e-3);
+  EXPECT_NEAR(r.transport.system()->wheel_speeds().right_mps, 0.0, 1e-3);
 }
 
 TEST(InProcess, ARobotThatRestartsMidRunEndsTheRunWithItsBootIds) {
-  InProcessTransport transport(stepped());
-  Session session(transport);
-  RunProcedure run(session, straight_plan(20.0));
-  Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
-  ASSERT_TRUE(run.begin());
-  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
-  const std::uint64_t t0 = session.now_ms();
-  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 1000; }));
-  const std::uint32_t before = transport.system()->robot().boot_id();
-  transport.system()->restart_robot();  // its boot Hello comes 10 ms later: the restart is seen at once
+  SteppedRun r(20.0);
+  ASSERT_TRUE(r.begin_and_step(1000));
+  const std::uint32_t before = r.transport.system()->robot().boot_id();
+  r.transport.system()->restart_robot();  // its boot Hello comes 10 ms later: the restart is seen at once
   ASSERT_TRUE(step_until(
-      transport, [&] { return o.ok.has_value(); }, 100));
-  EXPECT_FALSE(*o.ok);
+      r.transport, [&] { return r.o.ok.has_value(); }, 100));
+  EXPECT_FALSE(*r.o.ok);
   char expected[64];
   std::snprintf(expected, sizeof expected, "robot restarted (boot id 0x%08x -> 0x%08x)", before,
-                transport.system()->robot().boot_id());
-  EXPECT_EQ(o.reason.toStdString(), expected);
+                r.transport.system()->robot().boot_id());
+  EXPECT_EQ(r.o.reason.toStdString(), expected);
   // The station takes the restarted robot back.
   ASSERT_TRUE(step_until(
-      transport, [&] { return session.link_state() == LinkState::kUp; }, 1000));
-  EXPECT_TRUE(transport.system()->robot().owner_address().has_value());
+      r.transport, [&] { return r.session.link_state() == LinkState::kUp; }, 1000));
+  EXPECT_TRUE(r.transport.system()->robot().owner_address().has_value());
 }
 
 TEST(InProcess, ShortUnplugIsRiddenThrough) {
-  InProcessTransport transport(stepped());
-  Session session(transport);
-  RunProcedure run(session, straight_plan(5.0));
-  Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
-  QString recovered;
-  QObject::connect(&session, &Session::reconnected, [&](const QString& t) { recovered = t; });
-  ASSERT_TRUE(run.begin());
-  ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || o.ok; }));
-  const std::uint64_t t0 = session.now_ms();
-  ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 1000; }));
-  transport.unplug();
-  ASSERT_TRUE(
-      step_until(transport, [&] { return session.now_ms() > t0 + 1200; }));  // 0.2 s < the 0.5 s failsafe
-  transport.replug();
-  ASSERT_TRUE(step_until(transport, [&] { return o.ok.has_value(); }));
-  EXPECT_TRUE(*o.ok) << o.reason.toStdString();
+  SteppedRun r(5.0);
+  ASSERT_TRUE(r.begin_and_step(1000));
+  r.transport.unplug();
+  ASSERT_TRUE(step_until(r.transport, [&] {
+    return r.session.now_ms() > r.running_at_ms + 1200;
+  }));  // 0.2 s < the 0.5 s failsafe
+  r.transport.replug();
+  ASSERT_TRUE(step_until(r.transport, [&] { return r.o.ok.has_value(); }));
+  EXPECT_TRUE(*r.o.ok) << r.o.reason.toStdString();
   // The robot answers the Hello after the replug with its Status, before its next telemetry.
-  EXPECT_EQ(recovered.toStdString(), "reconnected; robot state running");
-  EXPECT_EQ(session.stats().reconnects, 1u);
+  EXPECT_EQ(r.recovered.toStdString(), "reconnected; robot state running");
+  EXPECT_EQ(r.session.stats().reconnects, 1u);
 }
 
 TEST(InProcess, ARunPreparedRightAfterAnEmergencyStopWaitsForTheRobotToComeToRest) {
@@ -247,14 +251,9 @@ TEST(InProcess, ARunPreparedRightAfterAnEmergencyStopWaitsForTheRobotToComeToRes
   Outcome first;
   {
     RunProcedure run(session, straight_plan(20.0));
-    QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-      first.ok = ok;
-      first.reason = r;
-    });
-    ASSERT_TRUE(run.begin());
-    ASSERT_TRUE(step_until(transport, [&] { return run.phase() == RunPhase::kRunning || first.ok; }));
-    const std::uint64_t t0 = session.now_ms();
-    ASSERT_TRUE(step_until(transport, [&] { return session.now_ms() > t0 + 2000; }));  // 0.1 m/s now
+    first.watch(run);
+    std::uint64_t running_at_ms = 0;
+    ASSERT_TRUE(begin_and_step(transport, run, first, 2000, running_at_ms));  // 0.1 m/s now
     session.emergency_stop();
     ASSERT_TRUE(step_until(transport, [&] { return first.ok.has_value(); }));
     EXPECT_FALSE(*first.ok);
@@ -266,10 +265,7 @@ TEST(InProcess, ARunPreparedRightAfterAnEmergencyStopWaitsForTheRobotToComeToRes
   plan.parameters.gain_a = 0.9f;  // other parameters: refused while the robot is stopping
   RunProcedure run(session, plan);
   Outcome o;
-  QObject::connect(&run, &RunProcedure::done, [&](bool ok, const QString& r) {
-    o.ok = ok;
-    o.reason = r;
-  });
+  o.watch(run);
   QObject::connect(&run, &RunProcedure::phase_changed,
                    [&](RunPhase, const QString& detail) { o.details.push_back(detail); });
   ASSERT_TRUE(run.begin());
