@@ -244,17 +244,8 @@ TEST_F(Cli, PlotsWritesThreePngs) {
 /// Runs trackstation with a platform plugin that does not exist: a process that constructs a
 /// QApplication (Qt Gui) cannot start, one that does not never notices.
 Result run_without_platform(const QStringList& args) {
-  QProcess p;
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("ts-no-such-platform"));
-  p.setProcessEnvironment(env);
-  p.start(QStringLiteral(TS_TRACKSTATION_EXE), args);
-  Result r;
-  if (!p.waitForFinished(120000)) return r;
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
+  return ts::test_support::run_process(QStringLiteral(TS_TRACKSTATION_EXE), args, 120000, {},
+                                       {{"QT_QPA_PLATFORM", "ts-no-such-platform"}});
 }
 
 TEST_F(Cli, HeadlessCommandsStartNoGuiApplication) {
@@ -713,22 +704,8 @@ namespace {
 
 /// A process with XDG_DATA_HOME (the default key's place) in `data_home`.
 Result run_with_data_home(const QStringList& args, const QString& data_home) {
-  QProcess p;
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  env.insert("QT_QPA_PLATFORM", "offscreen");
-  env.insert("XDG_DATA_HOME", data_home);
-  p.setProcessEnvironment(env);
-  p.start(QStringLiteral(TS_TRACKSTATION_EXE), args);
-  Result r;
-  if (!p.waitForFinished(60000)) {
-    p.kill();
-    p.waitForFinished();
-    return r;
-  }
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
+  return ts::test_support::run_process(QStringLiteral(TS_TRACKSTATION_EXE), args, 60000, {},
+                                       {{"XDG_DATA_HOME", data_home}});
 }
 
 unsigned mode_of(const QString& path) {

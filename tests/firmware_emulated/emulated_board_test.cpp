@@ -13,9 +13,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -214,6 +217,42 @@ TEST(EmulatedBoard, BadBoardOptionEndsTheEmulationWithStatus2AndOneLine) {
       << seed.output().toStdString();
 }
 
+/// Opens `pty` raw and, until done() or 60 s have passed, writes each of `hellos` (message, destination)
+/// every 500 ms (QEMU notices that a pty was opened within a second, so the first ones may be lost) and
+/// hands every frame it reads to on_frame.
+void hello_until(const QString& pty, const std::vector<std::pair<ts::link::Hello, std::uint8_t>>& hellos,
+                 const std::function<void(const ts::link::FrameView&)>& on_frame,
+                 const std::function<bool()>& done) {
+  namespace link = ts::link;
+  const int fd = ::open(pty.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return;
+  termios tio{};
+  ::tcgetattr(fd, &tio);
+  ::cfmakeraw(&tio);
+  ::tcsetattr(fd, TCSANOW, &tio);
+  link::Deframer deframer;
+  std::uint8_t sequence = 0;
+  std::array<std::uint8_t, 256> buffer{};
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto last_sent = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  while (!done() && std::chrono::steady_clock::now() < end) {
+    if (std::chrono::steady_clock::now() - last_sent > std::chrono::milliseconds(500)) {
+      last_sent = std::chrono::steady_clock::now();
+      for (const auto& [hello, to] : hellos) {
+        std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
+        const auto n = link::encode_message(hello, link::address::kStation, to, sequence++, wire);
+        if (n && ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) continue;  // the next one
+      }
+    }
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 50) <= 0) continue;
+    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
+    if (r <= 0) continue;
+    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)), on_frame);
+  }
+  ::close(fd);
+}
+
 struct BoardHellos {
   std::optional<ts::link::Hello> bridge, robot;
 };
@@ -222,40 +261,15 @@ struct BoardHellos {
 BoardHellos exchange_hellos(const QString& pty) {
   namespace link = ts::link;
   BoardHellos got;
-  const int fd = ::open(pty.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-  if (fd < 0) return got;
-  termios tio{};
-  ::tcgetattr(fd, &tio);
-  ::cfmakeraw(&tio);
-  ::tcsetattr(fd, TCSANOW, &tio);
-  link::Deframer deframer;
-  std::uint8_t sequence = 0;
-  std::array<std::uint8_t, 256> buffer{};
-  // QEMU notices that a pty was opened within a second; a Hello every 500 ms until both answered.
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  auto last_sent = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-  while ((!got.bridge || !got.robot) && std::chrono::steady_clock::now() < end) {
-    if (std::chrono::steady_clock::now() - last_sent > std::chrono::milliseconds(500)) {
-      last_sent = std::chrono::steady_clock::now();
-      for (const std::uint8_t to : {link::address::kBridge, link::address::robot(0)}) {
-        std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-        const auto n = link::encode_message(link::Hello{}, link::address::kStation, to, sequence++, wire);
-        if (!n || ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) continue;
-      }
-    }
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
-    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
-    if (r <= 0) continue;
-    deframer.feed(std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
-                  [&](const link::FrameView& f) {
-                    const auto hello = link::decode_message<link::Hello>(f);
-                    if (!hello || f.header.destination != link::address::kStation) return;
-                    if (f.header.source == link::address::kBridge) got.bridge = *hello;
-                    if (f.header.source == link::address::robot(0)) got.robot = *hello;
-                  });
-  }
-  ::close(fd);
+  hello_until(
+      pty, {{link::Hello{}, link::address::kBridge}, {link::Hello{}, link::address::robot(0)}},
+      [&](const link::FrameView& f) {
+        const auto hello = link::decode_message<link::Hello>(f);
+        if (!hello || f.header.destination != link::address::kStation) return;
+        if (f.header.source == link::address::kBridge) got.bridge = *hello;
+        if (f.header.source == link::address::robot(0)) got.robot = *hello;
+      },
+      [&] { return got.bridge && got.robot; });
   return got;
 }
 
@@ -303,43 +317,18 @@ struct TakeAnswer {
 TakeAnswer take_robot(const QString& pty, std::uint32_t station_id) {
   namespace link = ts::link;
   TakeAnswer got;
-  const int fd = ::open(pty.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-  if (fd < 0) return got;
-  termios tio{};
-  ::tcgetattr(fd, &tio);
-  ::cfmakeraw(&tio);
-  ::tcsetattr(fd, TCSANOW, &tio);
-  link::Deframer deframer;
-  std::uint8_t sequence = 0;
-  std::array<std::uint8_t, 256> buffer{};
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  auto last_sent = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-  while (!got.hello && !got.offer && std::chrono::steady_clock::now() < end) {
-    if (std::chrono::steady_clock::now() - last_sent > std::chrono::milliseconds(500)) {
-      last_sent = std::chrono::steady_clock::now();
-      link::Hello hello;
-      hello.station_id = station_id;
-      std::array<std::uint8_t, link::kMaxWireFrameSize> wire{};
-      const auto n =
-          link::encode_message(hello, link::address::kStation, link::address::robot(0), sequence++, wire);
-      if (n && ::write(fd, wire.data(), *n) != static_cast<ssize_t>(*n)) continue;
-    }
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
-    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
-    if (r <= 0) continue;
-    deframer.feed(
-        std::span<const std::uint8_t>(buffer).first(static_cast<std::size_t>(r)),
-        [&](const link::FrameView& f) {
-          if (f.header.source != link::address::robot(0) || f.header.destination != link::address::kStation)
-            return;
-          if (const auto h = link::decode_message<link::Hello>(f);
-              h && !f.keyed && h->station_id == station_id)
-            got.hello = h;
-          if (const auto o = link::decode_message<link::NonceOffer>(f)) got.offer = o;
-        });
-  }
-  ::close(fd);
+  link::Hello hello;
+  hello.station_id = station_id;
+  hello_until(
+      pty, {{hello, link::address::robot(0)}},
+      [&](const link::FrameView& f) {
+        if (f.header.source != link::address::robot(0) || f.header.destination != link::address::kStation)
+          return;
+        if (const auto h = link::decode_message<link::Hello>(f); h && !f.keyed && h->station_id == station_id)
+          got.hello = h;
+        if (const auto o = link::decode_message<link::NonceOffer>(f)) got.offer = o;
+      },
+      [&] { return got.hello || got.offer; });
   return got;
 }
 

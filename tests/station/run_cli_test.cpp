@@ -404,23 +404,8 @@ TEST(KeyProvisionCli, TheKeyIsSentOnTheSerialPortAndTheStoredCheckValueIsChecked
 
 /// `trackstation args` with XDG_DATA_HOME in `data_home` (no default key of the user's).
 Result trackstation_in(const QString& data_home, const QStringList& args, int timeout_ms = 120000) {
-  QProcess p;
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  env.insert("QT_QPA_PLATFORM", "offscreen");
-  env.insert("XDG_DATA_HOME", data_home);
-  p.setProcessEnvironment(env);
-  p.start(TS_TRACKSTATION_EXE, args);
-  Result r;
-  if (!p.waitForFinished(timeout_ms)) {
-    p.kill();
-    p.waitForFinished();
-    r.err = "timed out";
-    return r;
-  }
-  r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-  r.out = QString::fromUtf8(p.readAllStandardOutput());
-  r.err = QString::fromUtf8(p.readAllStandardError());
-  return r;
+  return ts::test_support::run_process(TS_TRACKSTATION_EXE, args, timeout_ms, {},
+                                       {{"XDG_DATA_HOME", data_home}});
 }
 
 /// trackstation-robot-sim at 20 x with `extra` options, its pty at `link` once it is there.

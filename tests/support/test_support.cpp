@@ -14,10 +14,11 @@
 namespace ts::test_support {
 
 ProcessResult run_process(const QString& exe, const QStringList& args, int timeout_ms,
-                          const QString& working_dir) {
+                          const QString& working_dir, const Environment& environment) {
   QProcess p;
   QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
   env.insert("QT_QPA_PLATFORM", "offscreen");
+  for (const auto& [name, value] : environment) env.insert(name, value);
   p.setProcessEnvironment(env);
   if (!working_dir.isEmpty()) p.setWorkingDirectory(working_dir);
   p.start(exe, args);

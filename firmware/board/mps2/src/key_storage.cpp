@@ -2,22 +2,13 @@
 
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <string_view>
 
+#include "options.hpp"
 #include "semihosting.hpp"
 
 namespace ts::firmware::mps2 {
 namespace {
-
-void append(char* out, std::size_t size, std::string_view text) {
-  std::size_t n = std::strlen(out);
-  for (const char c : text) {
-    if (n + 1 >= size) break;
-    out[n++] = c;
-  }
-  out[n] = '\0';
-}
 
 void append_number(char* out, std::size_t size, std::size_t v) {
   char digits[24];
@@ -28,7 +19,7 @@ void append_number(char* out, std::size_t size, std::size_t v) {
   } while (v != 0 && n < sizeof digits);
   char text[24];
   for (std::size_t i = 0; i < n; ++i) text[i] = digits[n - 1 - i];
-  append(out, size, std::string_view(text, n));
+  append_text(out, size, std::string_view(text, n));
 }
 
 }  // namespace
@@ -40,10 +31,10 @@ KeyFileLoad load_key_file(const char* path) {
   const long n = semihosting::read_file(path, text);
   if (n < 0) {
     r.ok = false;
-    append(r.message, sizeof r.message, "trackstation-mps2: --key-file ");
-    append(r.message, sizeof r.message, path);
-    append(r.message, sizeof r.message,
-           ": cannot read it (a host path, relative to QEMU's working directory)\n");
+    append_text(r.message, sizeof r.message, "trackstation-mps2: --key-file ");
+    append_text(r.message, sizeof r.message, path);
+    append_text(r.message, sizeof r.message,
+                ": cannot read it (a host path, relative to QEMU's working directory)\n");
     return r;
   }
   link::KeyFileResult parsed =
@@ -51,15 +42,15 @@ KeyFileLoad load_key_file(const char* path) {
   text.fill('\0');
   if (parsed.error != link::KeyFileError::kNone) {
     r.ok = false;
-    append(r.message, sizeof r.message, "trackstation-mps2: --key-file ");
-    append(r.message, sizeof r.message, path);
-    append(r.message, sizeof r.message, ": line ");
+    append_text(r.message, sizeof r.message, "trackstation-mps2: --key-file ");
+    append_text(r.message, sizeof r.message, path);
+    append_text(r.message, sizeof r.message, ": line ");
     append_number(r.message, sizeof r.message, parsed.line);
-    append(r.message, sizeof r.message, ", column ");
+    append_text(r.message, sizeof r.message, ", column ");
     append_number(r.message, sizeof r.message, parsed.column);
-    append(r.message, sizeof r.message, ": not a key file: ");
-    append(r.message, sizeof r.message, link::describe(parsed.error));
-    append(r.message, sizeof r.message, "\n");
+    append_text(r.message, sizeof r.message, ": not a key file: ");
+    append_text(r.message, sizeof r.message, link::describe(parsed.error));
+    append_text(r.message, sizeof r.message, "\n");
     return r;
   }
   r.key = parsed.key;

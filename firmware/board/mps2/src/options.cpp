@@ -86,25 +86,16 @@ std::optional<std::uint64_t> parse_hex64(std::string_view s) {
   return v;
 }
 
-void append(char* out, std::size_t size, std::string_view text) {
-  std::size_t n = std::strlen(out);
-  for (const char c : text) {
-    if (n + 1 >= size) break;
-    out[n++] = c;
-  }
-  out[n] = '\0';
-}
-
 OptionsResult failure(std::string_view option, std::string_view expected, std::string_view got) {
   OptionsResult r;
   r.ok = false;
-  append(r.message, sizeof r.message, "trackstation-mps2: ");
-  append(r.message, sizeof r.message, option);
-  append(r.message, sizeof r.message, ": expected ");
-  append(r.message, sizeof r.message, expected);
-  append(r.message, sizeof r.message, ", got '");
-  append(r.message, sizeof r.message, got);
-  append(r.message, sizeof r.message, "'\n");
+  append_text(r.message, sizeof r.message, "trackstation-mps2: ");
+  append_text(r.message, sizeof r.message, option);
+  append_text(r.message, sizeof r.message, ": expected ");
+  append_text(r.message, sizeof r.message, expected);
+  append_text(r.message, sizeof r.message, ", got '");
+  append_text(r.message, sizeof r.message, got);
+  append_text(r.message, sizeof r.message, "'\n");
   return r;
 }
 
@@ -180,6 +171,15 @@ OptionsResult parse_options(const char* line, Mps2Config& config) {
     }
   }
   return {};
+}
+
+void append_text(char* out, std::size_t size, std::string_view text) {
+  std::size_t n = std::strlen(out);
+  for (const char c : text) {
+    if (n + 1 >= size) break;
+    out[n++] = c;
+  }
+  out[n] = '\0';
 }
 
 }  // namespace ts::firmware::mps2

@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <span>
+#include <string_view>
 
 #include "mps2_system.hpp"
 
@@ -34,5 +35,9 @@ struct OptionsResult {
 /// Applies the options in `line` (NUL-terminated, tokens separated by spaces; a first token that does
 /// not start with "--" is the program name) to `config`.
 OptionsResult parse_options(const char* line, Mps2Config& config);
+
+/// Appends `text` to the NUL-terminated `out` of `size` bytes, cut where it would not fit: the text of
+/// the board's start-up error messages (these options' and the key file's).
+void append_text(char* out, std::size_t size, std::string_view text);
 
 }  // namespace ts::firmware::mps2

@@ -9,6 +9,8 @@
 #include <functional>
 
 #include <QByteArray>
+#include <QList>
+#include <QPair>
 #include <QString>
 #include <QStringList>
 
@@ -20,10 +22,14 @@ struct ProcessResult {
   QString out, err;
 };
 
-/// Runs `exe` with `args` in `working_dir` (empty: this one) with QT_QPA_PLATFORM=offscreen and
-/// waits for its end; after `timeout_ms` it is killed: code -1, err "timed out after N s".
+/// Environment variables (name, value) for run_process, set on top of this process's environment.
+using Environment = QList<QPair<QString, QString>>;
+
+/// Runs `exe` with `args` in `working_dir` (empty: this one) with QT_QPA_PLATFORM=offscreen and then
+/// `environment` (which may replace it), and waits for its end; after `timeout_ms` it is killed:
+/// code -1, err "timed out after N s".
 ProcessResult run_process(const QString& exe, const QStringList& args, int timeout_ms = 120000,
-                          const QString& working_dir = {});
+                          const QString& working_dir = {}, const Environment& environment = {});
 
 /// `relative` below the repository's resources/ ("trajectories/paper_square.json").
 QString resource_path(const QString& relative);
